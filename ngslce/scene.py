@@ -1,0 +1,393 @@
+"""Scenes: what is simulated, as frozen dataclasses read from a TOML file (SI units).
+
+A scene has one table per concern. The physics tables ``[heat]``, ``[light]``, ``[fluid]``,
+``[mesh_motion]``, ``[gravity]`` and ``[actuation]`` are optional: a table that is absent or has
+``enabled = false`` switches that physics off, the corresponding attribute of :class:`Scene` is ``None``
+and the simulation creates none of its unknowns. The defaults of every table reproduce Table 1 and §3 of
+the paper (Norouzikudiani et al.), with the clamp placement of the design note (bottom edge at 8.0 mm,
+centred). All checks run in :func:`load_scene` / :func:`scene_from_dict`, before any meshing.
+
+Coordinates: the tank spans x in [0, tank_width], y in [0, tank_height]; the beam stands vertically with
+its clamped bottom edge centred at (clamp_x, clamp_y). Its front face looks towards -x (the light comes
+from the left wall), its back face towards +x, its tip is the top edge.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+from .schema import SceneError, build_section, parameter, section_reference
+
+SOLID_MODELS = ("lce-neo-hooke", "st-venant-kirchhoff")
+STRETCH_LAWS = ("korpas-fit", "table", "linear")
+LINEAR_SOLVERS = ("auto", "pardiso", "umfpack", "superlu", "sparsecholesky")
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Tank and beam dimensions (m)."""
+
+    tank_width: float = parameter(25e-3, "m", "tank width D", gt=0)
+    tank_height: float = parameter(25e-3, "m", "tank height D", gt=0)
+    beam_length: float = parameter(6e-3, "m", "beam length L", gt=0)
+    beam_thickness: float = parameter(60e-6, "m", "beam thickness H", gt=0)
+    beam_width: float = parameter(1e-3, "m", "out-of-plane beam width W (reported powers are per W)", gt=0)
+    clamp_x: float = parameter(12.5e-3, "m", "x of the centre of the clamped edge")
+    clamp_y: float = parameter(8.0e-3, "m", "height of the clamped (bottom) edge")
+
+    def check(self, path, given):
+        half = self.beam_thickness / 2
+        if not 0 < self.clamp_x - half or not self.clamp_x + half < self.tank_width:
+            raise SceneError(f"{path}.clamp_x", f"{self.clamp_x!r} puts the beam outside the tank; must be in "
+                             f"({half:g}, {self.tank_width - half:g}) (m)")
+        if not 0 < self.clamp_y < self.tank_height:
+            raise SceneError(f"{path}.clamp_y", f"{self.clamp_y!r} is outside the tank; must be in "
+                             f"(0, {self.tank_height:g}) (m)")
+        room = self.tank_height - self.clamp_y
+        if not self.beam_length < room:
+            raise SceneError(f"{path}.beam_length", f"{self.beam_length!r} is longer than the tank above the "
+                             f"clamp; must be < tank_height - clamp_y = {room:g} (m)")
+        if not self.beam_thickness < self.beam_length:
+            raise SceneError(f"{path}.beam_thickness", f"{self.beam_thickness!r} must be < beam_length "
+                             f"= {self.beam_length:g} (m)")
+
+
+@dataclass(frozen=True)
+class MeshOptions:
+    """Discretisation: polynomial orders and element counts/sizes."""
+
+    solid_order: int = parameter(3, "-", "polynomial order of the solid displacement (pressure: one less)",
+                                 ge=2, le=8)
+    beam_elements_across: int = parameter(2, "-", "quadrilaterals across the beam thickness", ge=1, le=64)
+    beam_elements_along: int = parameter(24, "-", "quadrilaterals along the beam length", ge=1, le=4000)
+    along_grading: float = parameter(4.0, "-", "ratio of the longest to the shortest (clamp-side) element "
+                                     "along the beam; 1 is uniform", ge=1, le=1000)
+    across_grading: float = parameter(1.0, "-", "ratio of the central to the face elements across the "
+                                      "thickness; 1 is uniform", ge=1, le=100)
+    heat_order: int | None = parameter(None, "-", "order of the temperature (default: solid_order)", ge=1,
+                                       le=8)
+    fluid_order: int = parameter(2, "-", "Taylor-Hood velocity order of the fluid (pressure: one less)",
+                                 ge=2, le=6)
+    fluid_h_beam: float = parameter(0.25e-3, "m", "fluid element size next to the beam", gt=0)
+    fluid_h_max: float = parameter(2.5e-3, "m", "largest fluid element size (at the walls)", gt=0)
+    fluid_grading: float = parameter(0.3, "-", "Netgen mesh grading of the fluid (small = slow growth)",
+                                     gt=0, le=1)
+
+
+@dataclass(frozen=True)
+class StretchLaw:
+    """Spontaneous stretch lambda_par(T) along the director (paper eq. 4); lambda_perp = 1/lambda_par."""
+
+    kind: str = parameter("korpas-fit", "-", "law: fit of Korpas et al. 2021, monotone table, or linear",
+                          choices=STRETCH_LAWS)
+    reference_temperature: float = parameter(293.15, "K", "stress-free temperature, lambda_par(T_ref) = 1 "
+                                             "(default: the paper's T_0)", gt=0)
+    linear_coefficient: float = parameter(1.24e-3, "1/K", "korpas-fit and linear: slope a of the linear "
+                                          "part, lambda = 1 - a (T - T_ref)", ge=0)
+    transition_drop: float = parameter(0.406, "-", "korpas-fit: contraction D of the nematic-isotropic step",
+                                       ge=0, lt=1)
+    transition_temperature: float = parameter(378.25, "K", "korpas-fit: centre T_c of the step", gt=0)
+    transition_width: float = parameter(4.23, "K", "korpas-fit: width w of the step", gt=0)
+    temperatures: tuple[float, ...] = parameter((), "K", "table: increasing temperatures", gt=0)
+    stretches: tuple[float, ...] = parameter((), "-", "table: lambda_par at those temperatures", gt=0)
+    minimum_stretch: float = parameter(0.3, "-", "linear: lambda_par is not allowed below this", gt=0, le=1)
+
+    def check(self, path, given):
+        kind_keys = {
+            "korpas-fit": {"linear_coefficient", "transition_drop", "transition_temperature", "transition_width"},
+            "table": {"temperatures", "stretches"},
+            "linear": {"linear_coefficient", "minimum_stretch"},
+        }
+        used = kind_keys[self.kind] | {"kind", "reference_temperature"}
+        for key in sorted(given - used):
+            raise SceneError(f"{path}.{key}", f"is not used by kind = {self.kind!r}; that kind takes: "
+                             f"{', '.join(sorted(used))}")
+        if self.kind == "table":
+            t, s = self.temperatures, self.stretches
+            if len(t) < 2 or len(t) != len(s):
+                raise SceneError(f"{path}.temperatures", f"needs at least 2 values and as many as stretches "
+                                 f"(got {len(t)} temperatures, {len(s)} stretches)")
+            if any(b <= a for a, b in zip(t, t[1:])):
+                raise SceneError(f"{path}.temperatures", "must be strictly increasing")
+
+
+@dataclass(frozen=True)
+class Solid:
+    """The beam's material (paper eq. 1-7, 20)."""
+
+    model: str = parameter("lce-neo-hooke", "-", "constitutive model", choices=SOLID_MODELS)
+    youngs_modulus: float = parameter(5e6, "Pa", "Young's modulus E (LCE: shear modulus E/3)", gt=0)
+    density: float = parameter(1400.0, "kg/m^3", "mass density rho_s", gt=0)
+    poisson_ratio: float | None = parameter(None, "-", "st-venant-kirchhoff only: Poisson ratio", gt=-1,
+                                            lt=0.5)
+    clamp: str = parameter("fixed", "-", "clamped edge: u = 0, or the exact arc of [actuation] kind='arc'",
+                           choices=("fixed", "exact-arc"))
+    stretch_law: StretchLaw = dataclasses.field(default_factory=StretchLaw)
+
+    def check(self, path, given):
+        if self.model == "st-venant-kirchhoff" and self.poisson_ratio is None:
+            raise SceneError(f"{path}.poisson_ratio", "is required by model = 'st-venant-kirchhoff'; "
+                             "must be > -1 and < 0.5")
+        if self.model == "lce-neo-hooke" and self.poisson_ratio is not None:
+            raise SceneError(f"{path}.poisson_ratio", "the LCE model is incompressible (nu = 1/2); remove it")
+
+
+@dataclass(frozen=True)
+class Actuation:
+    """A prescribed spontaneous stretch across the thickness instead of a temperature (verification)."""
+
+    kind: str = parameter("arc", "-", "'arc': lambda = sqrt(1 - 2 k X1), stress-free as an arc of "
+                          "curvature k; 'linear': lambda = 1 - k X1", choices=("arc", "linear"))
+    curvature: float = parameter(261.8, "1/m", "curvature k; X1 is across the thickness, +x side positive")
+
+
+@dataclass(frozen=True)
+class Heat:
+    """Heat conduction in the beam (paper eq. 11-14)."""
+
+    specific_heat: float = parameter(1600.0, "J/(kg K)", "specific heat C_s", gt=0)
+    conductivity_parallel: float = parameter(0.8, "W/(m K)", "conductivity along the director k_par", gt=0)
+    conductivity_perpendicular: float = parameter(0.2, "W/(m K)", "conductivity across k_perp", gt=0)
+    heat_transfer_coefficient: float = parameter(900.0, "W/(m^2 K)", "convective coefficient h on the whole "
+                                                 "beam boundary", ge=0)
+    environment_temperature: float = parameter(293.15, "K", "T_env", gt=0)
+    initial_temperature: float = parameter(293.15, "K", "T_0", gt=0)
+
+
+@dataclass(frozen=True)
+class Light:
+    """Gaussian light sheet with Beer-Lambert absorption (paper eq. 8-10, 14)."""
+
+    peak_intensity: float = parameter(1.8e5, "W/m^2", "peak intensity J_o (18,000 mW/cm^2 = 1.8e5 W/m^2)",
+                                      ge=0)
+    center_height: float = parameter(8.5e-3, "m", "height x2o of the Gaussian's centre")
+    sigma: float = parameter(0.265e-3, "m", "Gaussian width sigma", gt=0)
+    direction_deg: float = parameter(0.0, "deg", "direction alpha of travel, from +x towards +y", gt=-90,
+                                     lt=90)
+    penetration_depth: float = parameter(5e-6, "m", "Beer-Lambert penetration depth d_r", gt=0)
+    entry: str = parameter("reference-front", "-", "where light enters: the reference front face only "
+                           "(the paper) or any lit face", choices=("reference-front", "lit-faces"))
+    self_shadowing: bool = parameter(True, "-", "ray-traced self-shadowing")
+    switch_on_time: float = parameter(0.0, "s", "time at which the light switches on", ge=0)
+
+
+@dataclass(frozen=True)
+class Fluid:
+    """Incompressible Newtonian fluid on the ALE domain (paper eq. 15-17, 21)."""
+
+    model: str = parameter("stokes", "-", "unsteady Stokes (the paper) or Navier-Stokes",
+                           choices=("stokes", "navier-stokes"))
+    density: float = parameter(1000.0, "kg/m^3", "fluid density rho_f", gt=0)
+    viscosity: float = parameter(1e-3, "Pa s", "dynamic viscosity eta", gt=0)
+
+
+@dataclass(frozen=True)
+class MeshMotion:
+    """Yeoh mesh smoothing (paper eq. 18-19), stiffened by element size."""
+
+    c1: float = parameter(1.0, "-", "Yeoh C1", ge=0)
+    c2: float = parameter(100.0, "-", "Yeoh C2", ge=0)
+    c3: float = parameter(0.0, "-", "Yeoh C3", ge=0)
+    bulk: float = parameter(1.0, "-", "artificial bulk modulus kappa", ge=0)
+    stiffening: str = parameter("inverse-area", "-", "scaling of the stiffness by element size",
+                                choices=("none", "inverse-area"))
+    remesh_min_det: float = parameter(0.15, "-", "remesh when min det of the ALE map falls below this",
+                                      ge=0, lt=1)
+
+
+@dataclass(frozen=True)
+class Gravity:
+    """Gravity (and buoyancy when a fluid is present), pointing along -y."""
+
+    acceleration: float = parameter(9.81, "m/s^2", "gravitational acceleration g", ge=0)
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """What is computed."""
+
+    kind: str = parameter("transient", "-", "static equilibrium, modal analysis or time integration",
+                          choices=("static", "modal", "transient"))
+    end_time: float = parameter(2.0, "s", "transient: simulated physical time", gt=0)
+    modes: int = parameter(4, "-", "modal: number of eigenfrequencies", ge=1, le=50)
+    load_steps: int = parameter(1, "-", "static: initial number of load increments", ge=1, le=10000)
+
+
+@dataclass(frozen=True)
+class TimeStepping:
+    """Generalized-alpha time integration."""
+
+    scheme: str = parameter("first-order", "-", "generalized-alpha for first-order systems (Jansen-"
+                            "Whiting-Hulbert) or second-order (Chung-Hulbert)",
+                            choices=("first-order", "second-order"))
+    rho_inf: float = parameter(0.5, "-", "spectral radius at infinite step size", ge=0, le=1)
+    dt_initial: float = parameter(1e-4, "s", "first time step", gt=0)
+    dt_min: float = parameter(1e-7, "s", "smallest step before the run is declared failed", gt=0)
+    dt_max: float = parameter(5e-3, "s", "largest step", gt=0)
+    adaptive: bool = parameter(True, "-", "adapt the step from a local error estimate")
+    tolerance: float = parameter(1e-3, "-", "relative local error per step", gt=0, lt=1)
+
+    def check(self, path, given):
+        if not self.dt_min <= self.dt_initial <= self.dt_max:
+            raise SceneError(f"{path}.dt_initial", f"{self.dt_initial!r} must lie in [dt_min, dt_max] = "
+                             f"[{self.dt_min:g}, {self.dt_max:g}] (s)")
+
+
+@dataclass(frozen=True)
+class Solver:
+    """Nonlinear and linear solvers."""
+
+    linear: str = parameter("auto", "-", "sparse direct solver ('auto': pardiso if MKL is present, else "
+                            "umfpack; the one used is recorded)", choices=LINEAR_SOLVERS)
+    newton_tolerance: float = parameter(1e-10, "-", "relative residual reduction that ends Newton", gt=0,
+                                        lt=1)
+    max_iterations: int = parameter(25, "-", "Newton iterations per solve", ge=1, le=1000)
+    reuse_jacobian: bool = parameter(True, "-", "keep a factorisation across iterations and steps")
+    threads: int = parameter(2, "-", "NGSolve task-manager threads", ge=1, le=256)
+
+
+@dataclass(frozen=True)
+class Output:
+    """Where and how often results are written."""
+
+    path: str = parameter("results.h5", "-", "HDF5 results file (relative to the working directory)")
+    snapshot_interval: float = parameter(0.01, "s", "physical time between snapshots of the beam", gt=0)
+    checkpoint_steps: int = parameter(50, "-", "time steps between checkpoints written to disk", ge=1)
+    png: bool = parameter(True, "-", "write a summary plot next to the results file")
+
+
+PHYSICS_SECTIONS = {"heat": Heat, "light": Light, "fluid": Fluid, "mesh_motion": MeshMotion,
+                    "gravity": Gravity, "actuation": Actuation}
+ALWAYS_SECTIONS = {"geometry": Geometry, "mesh": MeshOptions, "solid": Solid, "analysis": Analysis,
+                   "time": TimeStepping, "solver": Solver, "output": Output}
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A whole scene. Physics attributes are ``None`` when switched off."""
+
+    name: str = "scene"
+    description: str = ""
+    geometry: Geometry = dataclasses.field(default_factory=Geometry)
+    mesh: MeshOptions = dataclasses.field(default_factory=MeshOptions)
+    solid: Solid = dataclasses.field(default_factory=Solid)
+    analysis: Analysis = dataclasses.field(default_factory=Analysis)
+    time: TimeStepping = dataclasses.field(default_factory=TimeStepping)
+    solver: Solver = dataclasses.field(default_factory=Solver)
+    output: Output = dataclasses.field(default_factory=Output)
+    heat: Heat | None = None
+    light: Light | None = None
+    fluid: Fluid | None = None
+    mesh_motion: MeshMotion | None = None
+    gravity: Gravity | None = None
+    actuation: Actuation | None = None
+    source: str = ""  # the TOML text the scene was read from ("" if built in code)
+
+    @property
+    def physics(self) -> list[str]:
+        """Names of the physics this scene switches on (the solid is always present)."""
+        return ["solid"] + [name for name in PHYSICS_SECTIONS if getattr(self, name) is not None]
+
+    def replace(self, **changes) -> "Scene":
+        """A copy with some attributes replaced (e.g. ``scene.replace(fluid=None)``), checked again."""
+        new = dataclasses.replace(self, **changes)
+        _check_scene(new)
+        return new
+
+
+def _optional_section(cls, table, path):
+    if table is None:
+        return None
+    if not isinstance(table, dict):
+        raise SceneError(path, f"must be a table, got {table!r}")
+    table = dict(table)
+    enabled = table.pop("enabled", True)
+    if not isinstance(enabled, bool):
+        raise SceneError(f"{path}.enabled", f"expected true or false, got {enabled!r}")
+    return build_section(cls, table, path) if enabled else None
+
+
+def scene_from_dict(data: dict, source: str = "") -> Scene:
+    """Build and check a :class:`Scene` from a parsed TOML document."""
+    data = dict(data)
+    known = {"name", "description"} | set(PHYSICS_SECTIONS) | set(ALWAYS_SECTIONS)
+    for key in data:
+        if key not in known:
+            raise SceneError(key, f"unknown table or key; a scene has: {', '.join(sorted(known))}")
+    kwargs = {}
+    for key in ("name", "description"):
+        if key in data:
+            if not isinstance(data[key], str):
+                raise SceneError(key, f"expected a string, got {data[key]!r}")
+            kwargs[key] = data[key]
+    for path, cls in ALWAYS_SECTIONS.items():
+        table = data.get(path)
+        if table is not None and not isinstance(table, dict):
+            raise SceneError(path, f"must be a table, got {table!r}")
+        if path == "solid":
+            table = dict(table or {})
+            law = build_section(StretchLaw, table.pop("stretch_law", None), "solid.stretch_law")
+            solid = build_section(Solid, table, "solid")
+            kwargs[path] = dataclasses.replace(solid, stretch_law=law)
+        else:
+            kwargs[path] = build_section(cls, table, path)
+    for path, cls in PHYSICS_SECTIONS.items():
+        kwargs[path] = _optional_section(cls, data.get(path), path)
+    if kwargs["fluid"] is not None and kwargs["mesh_motion"] is None and "mesh_motion" not in data:
+        kwargs["mesh_motion"] = MeshMotion()  # a fluid always needs its moving mesh
+    scene = Scene(source=source, **kwargs)
+    _check_scene(scene)
+    return scene
+
+
+def _check_scene(scene: Scene) -> None:
+    """Checks that involve more than one table."""
+    g = scene.geometry
+    if scene.light is not None and scene.heat is None:
+        raise SceneError("light", "light only acts as a heat source: add a [heat] table or disable [light]")
+    if scene.actuation is not None and scene.heat is not None:
+        raise SceneError("actuation", "a prescribed stretch and a temperature field exclude each other; "
+                         "disable [actuation] or [heat]")
+    if scene.mesh_motion is not None and scene.fluid is None:
+        raise SceneError("mesh_motion", "moves the fluid mesh, but there is no [fluid]")
+    if scene.solid.clamp == "exact-arc" and (scene.actuation is None or scene.actuation.kind != "arc"):
+        raise SceneError("solid.clamp", "'exact-arc' needs [actuation] with kind = 'arc'")
+    if scene.light is not None and not 0 <= scene.light.center_height <= g.tank_height:
+        raise SceneError("light.center_height", f"{scene.light.center_height!r} is outside the tank; must be "
+                         f"in [0, {g.tank_height:g}] (m)")
+    if scene.fluid is not None and not scene.mesh.fluid_h_beam <= scene.mesh.fluid_h_max:
+        raise SceneError("mesh.fluid_h_beam", f"{scene.mesh.fluid_h_beam!r} must be <= mesh.fluid_h_max = "
+                         f"{scene.mesh.fluid_h_max:g} (m)")
+    if scene.analysis.kind == "modal" and scene.fluid is not None:
+        raise SceneError("analysis.kind", "'modal' is the dry beam's eigenanalysis; disable [fluid]")
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read a scene from a TOML file; every error names the offending field."""
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise SceneError(str(path), f"not valid TOML: {err}") from None
+    return scene_from_dict(data, source=text)
+
+
+def loads_scene(text: str) -> Scene:
+    """Read a scene from TOML text."""
+    return scene_from_dict(tomllib.loads(text), source=text)
+
+
+def reference() -> str:
+    """Every table and field with its default, unit and allowed range (used by ``ngslce info --scene``)."""
+    lines = []
+    for path, cls in ALWAYS_SECTIONS.items():
+        lines += section_reference(cls, path)
+        if path == "solid":
+            lines += section_reference(StretchLaw, "solid.stretch_law")
+    for path, cls in PHYSICS_SECTIONS.items():
+        lines += section_reference(cls, path) + [f"  # [{path}] is off unless present; enabled = false too"]
+    return "\n".join(lines)
