@@ -1,0 +1,141 @@
+"""Unknown fields, the product space built from them, and what a physics module sees of them.
+
+A physics module never creates an FESpace itself: it asks for fields with :class:`FieldRequest`, the
+simulation merges the requests of the scene's physics into one product space (:func:`build_space`), and
+hands each physics a :class:`FieldView` to write its residual with. The view says what a field *is at
+the time level where the equations are evaluated* — for a static solve simply the unknown, for
+generalized-alpha a combination of the unknown and the previous step — so physics modules stay free of
+time stepping (the stepping lives in :mod:`ngslce.timestepping`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import ngsolve as ng
+
+SPACES = {"vector-h1": ng.VectorH1, "h1": ng.H1}
+
+
+@dataclass(frozen=True)
+class FieldRequest:
+    """A field a physics module needs.
+
+    Attributes
+    ----------
+    name : str
+        Field name shared between modules (``"d"`` displacement, ``"p"`` solid pressure, ``"T"``...).
+    kind : str
+        ``"vector-h1"`` or ``"h1"``.
+    order : int
+        Polynomial order.
+    regions : tuple of str
+        Volume regions the field lives on.
+    dirichlet : tuple of str
+        Boundaries where the field is prescribed.
+    time_order : int
+        0: algebraic (a Lagrange multiplier), 1: first-order in time, 2: second-order in time.
+    """
+
+    name: str
+    kind: str
+    order: int
+    regions: tuple[str, ...]
+    dirichlet: tuple[str, ...] = ()
+    time_order: int = 0
+
+
+@dataclass
+class ProductSpace:
+    """The scene's product space and where each field sits in it."""
+
+    space: ng.FESpace
+    requests: dict[str, FieldRequest]
+    index: dict[str, int] = field(default_factory=dict)
+
+    def component(self, gf: ng.GridFunction, name: str):
+        """The component GridFunction of field ``name``."""
+        return gf.components[self.index[name]]
+
+    def dof_range(self, name: str):
+        """The global dof range of field ``name`` (an ngsolve IntRange)."""
+        return self.space.Range(self.index[name])
+
+
+def merge_requests(requests: list[FieldRequest]) -> dict[str, FieldRequest]:
+    """Merge requests of the same field from several physics (union of regions and Dirichlet sets)."""
+    merged: dict[str, FieldRequest] = {}
+    for req in requests:
+        old = merged.get(req.name)
+        if old is None:
+            merged[req.name] = req
+            continue
+        if (old.kind, old.order) != (req.kind, req.order):
+            raise ValueError(f"field {req.name!r} requested as {old.kind} order {old.order} and as "
+                             f"{req.kind} order {req.order}")
+        merged[req.name] = FieldRequest(
+            req.name, req.kind, req.order,
+            tuple(dict.fromkeys(old.regions + req.regions)),
+            tuple(dict.fromkeys(old.dirichlet + req.dirichlet)),
+            max(old.time_order, req.time_order))
+    return merged
+
+
+def build_space(mesh: ng.Mesh, requests: list[FieldRequest]) -> ProductSpace:
+    """One product FESpace holding every requested field, in the order first requested."""
+    merged = merge_requests(requests)
+    spaces, index = [], {}
+    for i, (name, req) in enumerate(merged.items()):
+        regions = "|".join(req.regions)
+        kwargs = {"order": req.order, "definedon": mesh.Materials(regions)}
+        if req.dirichlet:
+            kwargs["dirichlet"] = "|".join(req.dirichlet)
+        spaces.append(SPACES[req.kind](mesh, **kwargs))
+        index[name] = i
+    space = ng.FESpace(spaces) if len(spaces) > 1 else ng.FESpace([spaces[0]])
+    return ProductSpace(space=space, requests=merged, index=index)
+
+
+class FieldView:
+    """The fields as a physics module writes its residual with them.
+
+    This base class is the static view: values are the unknowns themselves and all rates vanish.
+    Time integrators derive from it and override :meth:`value`, :meth:`velocity`, :meth:`acceleration`.
+    """
+
+    def __init__(self, product: ProductSpace):
+        self.product = product
+        trials, tests = product.space.TnT()
+        self._trial = {name: trials[i] for name, i in product.index.items()}
+        self._test = {name: tests[i] for name, i in product.index.items()}
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._trial
+
+    def trial(self, name: str):
+        """The unknown at the new time level t_{n+1} (or the static unknown)."""
+        return self._trial[name]
+
+    def test(self, name: str):
+        """The test function of field ``name``."""
+        return self._test[name]
+
+    def value(self, name: str):
+        """The field at the time level where the balance laws are evaluated."""
+        return self._trial[name]
+
+    def new(self, name: str):
+        """The field at t_{n+1} (constraints are imposed there)."""
+        return self._trial[name]
+
+    def velocity(self, name: str):
+        """Time derivative of the field at the evaluation level (zero when static)."""
+        return self._zero(name)
+
+    def acceleration(self, name: str):
+        """Second time derivative at the evaluation level (zero when static)."""
+        return self._zero(name)
+
+    def _zero(self, name: str):
+        dim = self.product.space.components[self.product.index[name]].dim
+        return ng.CoefficientFunction((0,) * dim) if dim > 1 else ng.CoefficientFunction(0)

@@ -1,0 +1,135 @@
+"""HDF5 results files: one per run, holding the scene, versions and results (SI units).
+
+Everything a run produces is kept in memory and written by :meth:`ResultsFile.flush` to a temporary
+file beside the target, which then atomically replaces it (``os.replace``). A run killed at any moment
+therefore leaves either the previous complete file or the new complete one, never a half-written one.
+The layout is documented in ``doc/results.md`` and needs nothing but h5py to read.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime
+import json
+import os
+import platform
+import subprocess
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+FORMAT = "ngslce-results"
+FORMAT_VERSION = 1
+
+
+def git_commit() -> str:
+    """The commit of the ngslce source tree, or '' when it is not a git checkout."""
+    here = Path(__file__).resolve().parent
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True,
+                             timeout=5, check=True)
+        dirty = subprocess.run(["git", "status", "--porcelain"], cwd=here, capture_output=True, text=True,
+                               timeout=5, check=True)
+    except (OSError, subprocess.SubprocessError):
+        return ""
+    return out.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+
+
+def versions() -> dict[str, str]:
+    """Versions of ngslce and the libraries whose numbers it depends on."""
+    import ngsolve
+    import netgen
+    import scipy
+
+    from . import __version__
+
+    return {"ngslce": __version__, "ngsolve": ngsolve.__version__, "netgen": netgen.__version__,
+            "numpy": np.__version__, "scipy": scipy.__version__, "h5py": h5py.__version__,
+            "python": platform.python_version()}
+
+
+class ResultsFile:
+    """In-memory results of one run, flushed atomically to ``path``.
+
+    Parameters
+    ----------
+    path : path-like
+        Target HDF5 file.
+    scene : ngslce.scene.Scene
+        Stored as its TOML source and as JSON of every resolved field (defaults included).
+    """
+
+    def __init__(self, path, scene):
+        self.path = Path(path)
+        self.attrs: dict = {"format": FORMAT, "format_version": FORMAT_VERSION,
+                            "created": datetime.datetime.now(datetime.timezone.utc).isoformat(),
+                            "git_commit": git_commit(), "status": "running", "message": ""}
+        self.attrs.update({f"version_{k}": v for k, v in versions().items()})
+        self.scene_toml = scene.source
+        self.scene_json = json.dumps(dataclasses.asdict(scene) | {"source": None}, default=list, indent=1)
+        self.groups: dict[str, dict] = {}  # name -> {"attrs": {}, "data": {key: array}, "units": {}}
+        self.series: dict[str, dict[str, list]] = {}  # appendable rows, written as arrays
+
+    def group(self, name: str) -> dict:
+        return self.groups.setdefault(name, {"attrs": {}, "data": {}, "units": {}})
+
+    def set(self, group: str, key: str, value, unit: str = "") -> None:
+        """Store an array (or scalar) ``group/key`` with its SI unit."""
+        g = self.group(group)
+        g["data"][key] = np.asarray(value)
+        g["units"][key] = unit
+
+    def set_attrs(self, group: str, **attrs) -> None:
+        self.group(group)["attrs"].update(attrs)
+
+    def append(self, group: str, units: dict[str, str] | None = None, **row) -> None:
+        """Append one row of a time series (every key a scalar or array of fixed shape)."""
+        series = self.series.setdefault(group, {})
+        for key, value in row.items():
+            series.setdefault(key, []).append(np.asarray(value))
+        if units:
+            self.group(group)["units"].update(units)
+
+    def finish(self, status: str, message: str = "") -> None:
+        """Record the final status ('completed' or 'failed') and flush."""
+        self.attrs["status"], self.attrs["message"] = status, message
+        self.flush()
+
+    def flush(self) -> None:
+        """Write everything to a temporary file and atomically move it onto ``path``."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
+        with h5py.File(tmp, "w") as f:
+            f.attrs.update(self.attrs)
+            f["scene"] = self.scene_toml
+            f["scene_resolved"] = self.scene_json
+            names = set(self.groups) | set(self.series)
+            for name in sorted(names):
+                g = f.require_group(name)
+                spec = self.groups.get(name, {"attrs": {}, "data": {}, "units": {}})
+                g.attrs.update(spec["attrs"])
+                data = dict(spec["data"])
+                data.update({k: np.stack(v) for k, v in self.series.get(name, {}).items() if v})
+                for key, value in data.items():
+                    ds = g.create_dataset(key, data=value)
+                    unit = spec["units"].get(key, "")
+                    if unit:
+                        ds.attrs["unit"] = unit
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())  # on disk before it replaces the previous complete file
+        os.replace(tmp, self.path)
+
+
+def read_results(path) -> dict:
+    """Read a results file into nested dicts of numpy arrays (plus ``attrs`` and ``scene``)."""
+    out: dict = {}
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("format") != FORMAT:
+            raise ValueError(f"{path}: not an ngslce results file")
+        out["attrs"] = dict(f.attrs)
+        out["scene"] = f["scene"][()].decode() if isinstance(f["scene"][()], bytes) else f["scene"][()]
+        for name, g in f.items():
+            if isinstance(g, h5py.Group):
+                out[name] = {k: v[()] for k, v in g.items()} | {"attrs": dict(g.attrs)}
+    return out

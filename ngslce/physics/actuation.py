@@ -1,0 +1,64 @@
+r"""A prescribed spontaneous stretch across the thickness (verification; no heat).
+
+With :math:`\lambda_\perp = 1/\lambda_\parallel` (paper eq. 20) the spontaneous metric is flat, i.e. the
+beam can take it up without stress, exactly when
+
+.. math::  \lambda_\parallel(X_1) = \sqrt{1 - 2\kappa X_1},
+
+and the stress-free shape is then a circular arc of curvature :math:`\kappa` (design note §4): the
+material line at :math:`X_1` goes to radius :math:`r(X_1) = \sqrt{1 - 2\kappa X_1}/\kappa` about the
+centre :math:`(1/\kappa, 0)` (relative to the clamp centre), at angle :math:`\kappa X_2`,
+
+.. math::  x_1 = 1/\kappa - r\cos(\kappa X_2), \qquad x_2 = r \sin(\kappa X_2).
+
+The centreline tip thus sits at ((1 - cos kL)/k, sin(kL)/k). A linear profile 1 - kappa X1 is not
+stress-free (kind = 'linear', for comparison). X1 = x - clamp_x, X2 = y - clamp_y; kappa > 0 bends the
+beam towards +x.
+"""
+
+from __future__ import annotations
+
+import math
+
+import ngsolve as ng
+
+from .. import units
+
+
+class PrescribedStretch:
+    """lambda_par(X1) of an [actuation] table, scaled by a load factor in [0, 1]."""
+
+    def __init__(self, scene):
+        act = scene.actuation
+        self.kind = act.kind
+        self.curvature = units.to_internal(act.curvature, "curvature")
+        self.origin = (units.to_internal(scene.geometry.clamp_x, "length"),
+                       units.to_internal(scene.geometry.clamp_y, "length"))
+        self.load = ng.Parameter(1.0)
+
+    def across(self):
+        """X1 = x - clamp_x (internal units)."""
+        return ng.x - self.origin[0]
+
+    def __call__(self, view=None):
+        """The stretch CoefficientFunction (the view is not needed: it is prescribed)."""
+        kappa = self.load * self.curvature
+        if self.kind == "arc":
+            return ng.sqrt(1 - 2 * kappa * self.across())
+        return 1 - kappa * self.across()
+
+    def exact_arc_displacement(self, load: float = 1.0):
+        """Displacement CoefficientFunction of the exact arc at ``load`` times the curvature."""
+        kappa = load * self.curvature
+        X1, X2 = self.across(), ng.y - self.origin[1]
+        if abs(kappa) < 1e-14:
+            return ng.CoefficientFunction((0, 0))
+        r = ng.sqrt(1 - 2 * kappa * X1) / kappa
+        return ng.CoefficientFunction((1 / kappa - r * ng.cos(kappa * X2) - X1, r * ng.sin(kappa * X2) - X2))
+
+    def exact_tip(self, length: float, load: float = 1.0) -> tuple[float, float]:
+        """Centreline tip displacement of the exact arc (internal units)."""
+        kappa = load * self.curvature
+        if abs(kappa) < 1e-14:
+            return (0.0, 0.0)
+        return ((1 - math.cos(kappa * length)) / kappa, math.sin(kappa * length) / kappa - length)

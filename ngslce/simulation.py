@@ -1,0 +1,121 @@
+"""Builds exactly the physics a scene switches on into one product space, and runs its analysis.
+
+``Model(scene)`` meshes the scene (the beam alone when there is no fluid), creates one object per active
+physics, merges their field requests into one product space and keeps the state GridFunction. The
+analyses (:mod:`ngslce.statics`, :mod:`ngslce.modal`, later the time integration) work on a Model;
+none of them is inside a physics module.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import ngsolve as ng
+
+from . import units
+from .fields import FieldView, build_space
+from .geometry import build_mesh
+from .linalg import resolve_solver
+from .materials import make_stretch_law
+from .physics.actuation import PrescribedStretch
+from .physics.elasticity import Elasticity
+
+log = logging.getLogger(__name__)
+
+
+class NotAvailableError(RuntimeError):
+    """The scene asks for a physics or analysis this version of ngslce does not provide."""
+
+
+#: Physics switched on by a scene that this version cannot simulate yet (name -> what provides it).
+NOT_YET = {"fluid": "the fluid-structure coupling (issue 5)", "heat": "the heat/light physics (issue 3)",
+           "light": "the heat/light physics (issue 3)"}
+
+
+class Model:
+    """A scene's mesh, physics and unknowns.
+
+    Attributes
+    ----------
+    scene : ngslce.scene.Scene
+    mesh : ngsolve.Mesh
+        Internal units (mm).
+    grid : ngslce.geometry.BeamGrid
+        The beam's structured grid.
+    physics : dict
+        Active physics objects by name.
+    product : ngslce.fields.ProductSpace
+    state : ngsolve.GridFunction
+        The current solution on the product space.
+    """
+
+    def __init__(self, scene):
+        missing = [name for name in scene.physics if name in NOT_YET]
+        if missing:
+            raise NotAvailableError(f"[{missing[0]}] is switched on, but {NOT_YET[missing[0]]} is not part "
+                                    f"of this version of ngslce; disable it to run")
+        self.scene = scene
+        self.solver_name = resolve_solver(scene.solver.linear)
+        ng.SetNumThreads(scene.solver.threads)
+        t0 = time.perf_counter()
+        self.mesh, self.grid = build_mesh(scene)
+        self.time_meshing = time.perf_counter() - t0
+        self.physics = {}
+        self.actuation = PrescribedStretch(scene) if scene.actuation is not None else None
+        self.stretch_law = make_stretch_law(scene.solid.stretch_law)
+        self.physics["solid"] = Elasticity(scene, self._stretch)
+        requests = [r for p in self.physics.values() for r in p.requests()]
+        self.product = build_space(self.mesh, requests)
+        self.state = ng.GridFunction(self.product.space)
+        self.reset_state()
+        log.info("model: physics %s, %d elements, %d dofs (%s), solver %s", ", ".join(scene.physics),
+                 self.mesh.ne, self.product.space.ndof,
+                 ", ".join(f"{n}: {self.product.space.components[i].ndof}"
+                           for n, i in self.product.index.items()), self.solver_name)
+
+    def reset_state(self) -> None:
+        """The undeformed reference at rest: d = 0 and the pressure that makes it stress-free."""
+        self.state.vec[:] = 0.0
+        if "p" in self.product.index:
+            # eq. (7) at F = I, lambda = 1: S = mu I - p I vanishes for p = mu
+            self.product.component(self.state, "p").Set(self.solid.shear_modulus)
+
+    def _stretch(self, view: FieldView):
+        """lambda_par at the evaluation level: prescribed, or 1 (no actuation, no heat)."""
+        if self.actuation is not None:
+            return self.actuation(view)
+        return ng.CoefficientFunction(1.0)
+
+    @property
+    def solid(self) -> Elasticity:
+        return self.physics["solid"]
+
+    def residual_form(self, view: FieldView) -> ng.BilinearForm:
+        """The nonlinear residual of all active physics, written with ``view``."""
+        form = ng.BilinearForm(self.product.space, symmetric=False)
+        for physics in self.physics.values():
+            form += physics.residual(view)
+        return form
+
+    def displacement(self) -> ng.GridFunction:
+        """The displacement component of the state (internal units, mm)."""
+        return self.product.component(self.state, "d")
+
+    def tip(self) -> tuple[float, float]:
+        """Reference position (mm) of the centre of the beam's tip."""
+        x0, y0 = self.grid.origin
+        return (x0, y0 + self.grid.length)
+
+    def tip_displacement(self) -> tuple[float, float]:
+        """Displacement (mm) of the centre of the tip."""
+        x, y = self.tip()
+        value = self.displacement()(self.mesh(x, y))
+        return (float(value[0]), float(value[1]))
+
+    def summary(self) -> dict:
+        """Sizes and settings for the results file (SI where physical)."""
+        return {"physics": ",".join(self.scene.physics), "elements": self.mesh.ne,
+                "dofs": self.product.space.ndof, "linear_solver": self.solver_name,
+                "fields": ",".join(self.product.index), "meshing_time_s": self.time_meshing,
+                "beam_length_m": units.to_si(self.grid.length, "length")}

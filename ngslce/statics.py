@@ -1,0 +1,90 @@
+"""Static equilibrium by load stepping and Newton.
+
+The load factor s in [0, 1] scales what drives the beam: the prescribed spontaneous curvature of an
+[actuation] table (and the exact-arc clamp values that go with it) and gravity. Increments start at
+1/analysis.load_steps, grow after easy steps and are halved after a Newton failure, from the last
+converged state, down to 1e-4.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+from .fields import FieldView
+from .newton import NewtonFailure, NewtonSolver
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class StaticResult:
+    """Load history of a static solve (internal units)."""
+
+    load: list[float] = field(default_factory=list)
+    tip_displacement: list[tuple[float, float]] = field(default_factory=list)
+    iterations: list[int] = field(default_factory=list)
+    factorizations: int = 0
+    wall_time: float = 0.0
+
+
+def _apply_load(model, load: float) -> None:
+    if model.actuation is not None:
+        model.actuation.load.Set(load)
+    model.solid.load.Set(load)
+    if model.scene.solid.clamp == "exact-arc":
+        d = model.displacement()
+        d.Set(model.actuation.exact_arc_displacement(load), definedon=model.mesh.Boundaries("clamp"))
+
+
+def _full_load_residual(model, newton) -> float:
+    """Residual norm of the full load at the current state: the scale Newton's tolerances refer to."""
+    saved = model.state.vec.CreateVector()
+    saved.data = model.state.vec
+    _apply_load(model, 1.0)
+    norm = sum(v**2 for v in newton.field_residuals(model.state.vec).values()) ** 0.5
+    model.state.vec.data = saved
+    _apply_load(model, 0.0)
+    return norm
+
+
+def solve_static(model, observer=None) -> StaticResult:
+    """Bring ``model.state`` to equilibrium at full load; ``observer(load, result)`` after each step."""
+    scene = model.scene
+    view = FieldView(model.product)
+    form = model.residual_form(view)
+    newton = NewtonSolver(form, model.product, model.solver_name, scene.solver.newton_tolerance,
+                          scene.solver.max_iterations, reuse_jacobian=False)
+    result = StaticResult()
+    t0 = time.perf_counter()
+    saved = model.state.vec.CreateVector()
+    load, increment = 0.0, 1.0 / scene.analysis.load_steps
+    reference = _full_load_residual(model, newton)
+    while load < 1.0 - 1e-12:
+        target = min(1.0, load + increment)
+        saved.data = model.state.vec
+        _apply_load(model, target)
+        try:
+            stats = newton.solve(model.state, label=f"load {target:.4f}", reference_norm=reference)
+        except NewtonFailure as err:
+            model.state.vec.data = saved
+            increment /= 2
+            log.info("load step to %.4f failed (%s); increment halved to %.2e", target, err, increment)
+            if increment < 1e-4:
+                _apply_load(model, load)
+                raise NewtonFailure(f"static solve stalled at load {load:.4f}", err.field_residuals,
+                                    err.stats) from err
+            continue
+        load = target
+        result.load.append(load)
+        result.tip_displacement.append(model.tip_displacement())
+        result.iterations.append(stats.iterations)
+        if stats.iterations <= 4:
+            increment *= 2
+        if observer is not None:
+            observer(load, result)
+    result.factorizations = newton.total.factorizations
+    result.wall_time = time.perf_counter() - t0
+    return result
+
