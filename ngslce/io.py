@@ -100,12 +100,21 @@ class ResultsFile:
         """Write everything to a temporary file and atomically move it onto ``path``."""
         self.path.parent.mkdir(parents=True, exist_ok=True)
         tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
-        with h5py.File(tmp, "w") as f:
+        try:
+            self._write(tmp)
+            with open(tmp, "rb") as fh:
+                os.fsync(fh.fileno())  # on disk before it replaces the previous complete file
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
+        os.replace(tmp, self.path)
+
+    def _write(self, path) -> None:
+        with h5py.File(path, "w") as f:
             f.attrs.update(self.attrs)
             f["scene"] = self.scene_toml
             f["scene_resolved"] = self.scene_json
-            names = set(self.groups) | set(self.series)
-            for name in sorted(names):
+            for name in sorted(set(self.groups) | set(self.series)):
                 g = f.require_group(name)
                 spec = self.groups.get(name, {"attrs": {}, "data": {}, "units": {}})
                 g.attrs.update(spec["attrs"])
@@ -116,9 +125,6 @@ class ResultsFile:
                     unit = spec["units"].get(key, "")
                     if unit:
                         ds.attrs["unit"] = unit
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())  # on disk before it replaces the previous complete file
-        os.replace(tmp, self.path)
 
 
 def read_results(path) -> dict:
