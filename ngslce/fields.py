@@ -35,6 +35,9 @@ class FieldRequest:
         Boundaries where the field is prescribed.
     time_order : int
         0: algebraic (a Lagrange multiplier), 1: first-order in time, 2: second-order in time.
+    scale : float
+        Characteristic magnitude (internal units) below which changes count as absolute, not
+        relative, in step-size control.
     """
 
     name: str
@@ -43,6 +46,7 @@ class FieldRequest:
     regions: tuple[str, ...]
     dirichlet: tuple[str, ...] = ()
     time_order: int = 0
+    scale: float = 1.0
 
 
 @dataclass
@@ -77,7 +81,7 @@ def merge_requests(requests: list[FieldRequest]) -> dict[str, FieldRequest]:
             req.name, req.kind, req.order,
             tuple(dict.fromkeys(old.regions + req.regions)),
             tuple(dict.fromkeys(old.dirichlet + req.dirichlet)),
-            max(old.time_order, req.time_order))
+            max(old.time_order, req.time_order), max(old.scale, req.scale))
     return merged
 
 
@@ -100,7 +104,10 @@ class FieldView:
     """The fields as a physics module writes its residual with them.
 
     This base class is the static view: values are the unknowns themselves and all rates vanish.
-    Time integrators derive from it and override :meth:`value`, :meth:`velocity`, :meth:`acceleration`.
+    Time integrators derive from it and override :meth:`value`, :meth:`gradient`,
+    :meth:`boundary_gradient`, :meth:`velocity` and :meth:`acceleration`. Physics modules take
+    derivatives only through :meth:`gradient` (a value at an alpha level is a combination of unknown
+    and previous state, which NGSolve cannot differentiate as a whole).
     """
 
     def __init__(self, product: ProductSpace):
@@ -128,6 +135,19 @@ class FieldView:
         """The field at t_{n+1} (constraints are imposed there)."""
         return self._trial[name]
 
+    def gradient(self, name: str):
+        """Gradient of the field at the evaluation level (a Jacobian matrix for vector fields)."""
+        return ng.Grad(self._trial[name])
+
+    def new_gradient(self, name: str):
+        """Gradient of the field at t_{n+1}."""
+        return ng.Grad(self._trial[name])
+
+    def boundary_gradient(self, name: str):
+        """Gradient of the field at the evaluation level, for use in boundary integrals (d/ds along the
+        boundary is ``boundary_gradient(name) * tangent``)."""
+        return ng.Grad(self._trial[name].Trace())
+
     def velocity(self, name: str):
         """Time derivative of the field at the evaluation level (zero when static)."""
         return self._zero(name)
@@ -139,3 +159,27 @@ class FieldView:
     def _zero(self, name: str):
         dim = self.product.space.components[self.product.index[name]].dim
         return ng.CoefficientFunction((0,) * dim) if dim > 1 else ng.CoefficientFunction(0)
+
+
+class StateView(FieldView):
+    """The fields of a GridFunction on the product space, for evaluating diagnostics (no test functions)."""
+
+    def __init__(self, product: ProductSpace, state: ng.GridFunction):
+        super().__init__(product)
+        self.state = state
+
+    def trial(self, name: str):
+        return self.product.component(self.state, name)
+
+    value = new = trial
+
+    def gradient(self, name: str):
+        return ng.Grad(self.trial(name))
+
+    new_gradient = gradient
+
+    def boundary_gradient(self, name: str):
+        return ng.BoundaryFromVolumeCF(ng.Grad(self.trial(name)))
+
+    def test(self, name: str):
+        raise TypeError("a StateView evaluates fields; it has no test functions")

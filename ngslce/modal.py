@@ -7,7 +7,8 @@ Linearising the solid's residual about the state gives the symmetric saddle-poin
 
 solved by scipy's ARPACK in shift-invert mode about sigma = 0 (the pressure block of the mass is zero,
 so the constraint's infinite eigenvalues map to zero and do not pollute the lowest modes). The state may
-be pre-stressed (e.g. a bent beam): K is then the tangent stiffness there.
+be pre-stressed (e.g. a beam bent by light): K is then the tangent stiffness there, with the
+temperature held fixed (isothermal vibration; the thermal response is not instantaneous).
 """
 
 from __future__ import annotations
@@ -22,6 +23,9 @@ from scipy.sparse.linalg import eigsh
 
 from . import units
 from .fields import FieldView
+
+#: The fields that vibrate; every other field (the temperature) is held at its current values.
+MECHANICAL_FIELDS = ("d", "p")
 
 
 @dataclass
@@ -49,7 +53,12 @@ def modal_analysis(model, n_modes: int) -> ModalResult:
     mass = ng.BilinearForm(model.product.space, symmetric=False)
     mass += model.solid.mass(view)
     mass.Assemble()
-    free = np.flatnonzero(np.array(list(model.product.space.FreeDofs()), dtype=bool))
+    free_mask = np.array(list(model.product.space.FreeDofs()), dtype=bool)
+    for name in model.product.index:
+        if name not in MECHANICAL_FIELDS:  # other fields (temperature) are frozen at the state
+            rng = model.product.dof_range(name)
+            free_mask[rng.start:rng.stop] = False
+    free = np.flatnonzero(free_mask)
     K = _to_scipy(stiffness.mat, free)
     M = _to_scipy(mass.mat, free)
     K = 0.5 * (K + K.T)  # symmetric up to round-off; ARPACK's symmetric driver wants it exactly

@@ -63,8 +63,8 @@ class NewtonSolver:
     solver : str
         A concrete direct solver name (see :func:`ngslce.linalg.resolve_solver`).
     tolerance : float
-        Converged when the residual norm falls below ``tolerance`` times the reference norm, or below
-        the round-off level eps |J|_F |u| of evaluating it.
+        Converged when the residual norm falls below ``tolerance`` times the reference norm, or when
+        it stagnates below the round-off level eps |J|_F |u| of evaluating it.
     max_iterations : int
         Iterations per call.
     reuse_jacobian : bool
@@ -86,6 +86,8 @@ class NewtonSolver:
         self.projector = ng.Projector(self.freedofs, True)
         self.inverse = None
         self.matrix_norm = 0.0
+        # a state's size below which round-off is judged at this size (the characteristic field scales)
+        self.state_scale = sum(req.scale for req in product.requests.values())
         self.total = NewtonStats()
 
     def invalidate(self) -> None:
@@ -111,7 +113,7 @@ class NewtonSolver:
 
     def _roundoff_floor(self, u) -> float:
         """Residual norm that round-off alone produces at ``u`` (eps |J|_F |u|, times a safety factor)."""
-        return ROUNDOFF_FACTOR * sys.float_info.epsilon * self.matrix_norm * ng.Norm(u)
+        return ROUNDOFF_FACTOR * sys.float_info.epsilon * self.matrix_norm * max(ng.Norm(u), self.state_scale)
 
     def field_residuals(self, vec) -> dict[str, float]:
         """Residual norm of each field at ``vec`` (free dofs only)."""
@@ -167,8 +169,10 @@ class NewtonSolver:
             res.data = trial_res
             norm = trial_norm
             stats.residuals.append(norm)
-            if norm <= self._roundoff_floor(u):
-                roundoff = True  # nothing left to reduce but the round-off of evaluating the residual
+            if contraction > 0.5 and norm <= self._roundoff_floor(u):
+                # stagnating at the round-off level of evaluating the residual: nothing left to reduce
+                # (the floor alone is pessimistic, so a still-contracting iteration goes on)
+                roundoff = True
                 break
             if not self.reuse_jacobian or contraction > self.slow_contraction:
                 self.invalidate()

@@ -45,9 +45,11 @@ DIMENSIONS: dict[str, tuple[int, int, int, int]] = {
     "force_per_length": (0, 1, -2, 0),
     "energy": (2, 1, -2, 0),
     "power": (2, 1, -3, 0),
+    "power_per_length": (1, 1, -3, 0),  # W/m: 2D powers per unit depth
     "intensity": (0, 1, -3, 0),  # W/m^2
     "power_density": (-1, 1, -3, 0),  # W/m^3
     "specific_heat": (2, 0, -2, -1),  # J/(kg K)
+    "volumetric_heat_capacity": (-1, 1, -2, -1),  # J/(m^3 K)
     "conductivity": (1, 1, -3, -1),  # W/(m K)
     "heat_transfer_coefficient": (0, 1, -3, -1),  # W/(m^2 K)
     "viscosity": (-1, 1, -1, 0),  # Pa s

@@ -51,6 +51,7 @@ class Elasticity:
         solid = scene.solid
         self.model = solid.model
         self.order = scene.mesh.solid_order
+        self.thickness = units.to_internal(scene.geometry.beam_thickness, "length")
         self.density = units.to_internal(solid.density, "density")
         youngs = units.to_internal(solid.youngs_modulus, "stress")
         if self.model == "lce-neo-hooke":
@@ -73,18 +74,16 @@ class Elasticity:
 
     def requests(self) -> list[FieldRequest]:
         """Displacement (second order in time) and, for the LCE, its pressure (a multiplier)."""
-        reqs = [FieldRequest(self.displacement, "vector-h1", self.order, ("beam",), ("clamp",), 2)]
+        reqs = [FieldRequest(self.displacement, "vector-h1", self.order, ("beam",), ("clamp",), 2,
+                             self.thickness)]
         if self.incompressible:
-            reqs.append(FieldRequest(self.pressure, "h1", self.order - 1, ("beam",), (), 0))
+            reqs.append(FieldRequest(self.pressure, "h1", self.order - 1, ("beam",), (), 0,
+                                     self.shear_modulus))
         return reqs
-
-    def deformation_gradient(self, d):
-        """F = I + grad d."""
-        return ng.Id(2) + ng.Grad(d)
 
     def first_piola(self, view: FieldView):
         """S at the evaluation level (eq. 7)."""
-        F = self.deformation_gradient(view.value(self.displacement))
+        F = ng.Id(2) + view.gradient(self.displacement)
         if self.incompressible:
             return lce_first_piola(F, self.stretch(view), self.director, self.shear_modulus,
                                    view.value(self.pressure))
@@ -98,7 +97,7 @@ class Elasticity:
                 + ng.InnerProduct(self.first_piola(view), ng.Grad(w))
                 - self.body_force * w) * dx
         if self.incompressible:
-            F_new = self.deformation_gradient(view.new(self.displacement))
+            F_new = ng.Id(2) + view.new_gradient(self.displacement)
             form += -(ng.Det(F_new) - 1) * view.test(self.pressure) * dx
         return form
 

@@ -1,0 +1,81 @@
+r"""Heat conduction in the beam with convective exchange on its whole boundary (paper eq. 11-14).
+
+.. math::
+
+    \rho_s C_s \dot T = \nabla\cdot(\mathbf K_s \nabla T) + Q \quad\text{in } \Omega_b, \qquad
+    -\mathbf q\cdot\mathbf n = h\,(T_{env} - T) \quad\text{on } \partial\Omega_b, \qquad T(0) = T_0,
+
+written on the reference beam (the paper's T(X, t) on Omega_b). The conductivity is anisotropic in the
+material frame, k_par along the director (X2) and k_perp across (X1): a conductivity that is carried
+with the material pulls back to the reference configuration as the same constant tensor
+K = diag(k_perp, k_par), since J F^-1 (F K F^T / J) F^-T = K. The convective flux acts on the current
+boundary, so its reference measure carries the surface stretch |cof(F) N|. The volume source Q (W per
+reference volume, eq. 14) comes from :mod:`ngslce.physics.light`. Weak form, for all test functions
+theta:
+
+.. math::
+
+    \int_{\Omega_b} \rho_s C_s \dot T\,\theta + \mathbf K\nabla T\cdot\nabla\theta - Q\,\theta\,dX
+    + \int_{\partial\Omega_b} h\,(T - T_{env})\,|\operatorname{cof}\mathbf F\,\mathbf N|\,\theta\,dS = 0.
+"""
+
+from __future__ import annotations
+
+import ngsolve as ng
+
+from .. import units
+from ..fields import FieldRequest, FieldView
+
+BEAM_BOUNDARY = "clamp|back|tip|front"
+
+
+def surface_stretch(gradient):
+    """|(I + grad d) t|: current length per reference length of a boundary (= |cof(F) N| in 2D)."""
+    tangent = ng.specialcf.tangential(2)
+    return ng.Norm(tangent + gradient * tangent)
+
+
+class Heat:
+    """Temperature field T (K) of the beam.
+
+    Parameters
+    ----------
+    scene : ngslce.scene.Scene
+    source : callable or None
+        ``source(view) -> CoefficientFunction``: the absorbed light power Q per reference volume
+        (internal units W/mm^3), or None without light.
+    """
+
+    temperature = "T"
+
+    def __init__(self, scene, source=None):
+        heat = scene.heat
+        self.order = scene.mesh.heat_order or scene.mesh.solid_order
+        self.capacity = units.to_internal(scene.solid.density * heat.specific_heat, "volumetric_heat_capacity")
+        k_par = units.to_internal(heat.conductivity_parallel, "conductivity")
+        k_perp = units.to_internal(heat.conductivity_perpendicular, "conductivity")
+        self.conductivity = ng.CoefficientFunction((k_perp, 0, 0, k_par), dims=(2, 2))
+        self.h = units.to_internal(heat.heat_transfer_coefficient, "heat_transfer_coefficient")
+        self.t_env = heat.environment_temperature
+        self.t_initial = heat.initial_temperature
+        self.source = source
+
+    def requests(self) -> list[FieldRequest]:
+        """T: first order in time, on the beam, no Dirichlet data (eq. 11: flux conditions only)."""
+        return [FieldRequest(self.temperature, "h1", self.order, ("beam",), (), 1, 1.0)]  # scale 1 K
+
+    def residual(self, view: FieldView):
+        """Weak residual of the heat balance at the evaluation level."""
+        T, theta = view.value(self.temperature), view.test(self.temperature)
+        dx = ng.dx("beam")
+        form = (self.capacity * view.velocity(self.temperature) * theta
+                + self.conductivity * view.gradient(self.temperature) * ng.Grad(theta)) * dx
+        if self.source is not None:
+            # Q decays over d_r = 5 um, a fraction of an element: integrate it with a higher rule
+            form += -self.source(view) * theta * ng.dx("beam", bonus_intorder=8)
+        if self.h > 0:
+            stretch = 1.0
+            if "d" in view:
+                stretch = surface_stretch(view.boundary_gradient("d"))
+            form += self.h * (T - self.t_env) * stretch * theta * ng.ds(BEAM_BOUNDARY)
+        return form

@@ -1,0 +1,108 @@
+r"""Gaussian light sheet and Beer-Lambert absorption in the beam (paper eq. 8-10, 14).
+
+A plane light sheet travels along :math:`\mathbf n_l = (\cos\alpha, \sin\alpha)` with the Gaussian
+profile (eq. 10) across it, centred on the ray that leaves the left wall at height :math:`x_2^o`:
+
+.. math::  \bar J(\mathbf x) = J_o \exp\!\big(-\zeta^2 / (2\sigma^2)\big), \qquad
+           \zeta = (\mathbf x - (0, x_2^o))\cdot(-\sin\alpha, \cos\alpha).
+
+On a face that looks at the light the incident intensity is :math:`J_0 = \bar J\cos\theta` with
+:math:`\cos\theta = -\mathbf n_l\cdot\mathbf n_b > 0` (eq. 9; the paper's range "pi/2 < theta < pi/2"
+is a typo for -pi/2 < theta < pi/2), times the lit fraction f in [0, 1] that the ray tracer computes
+for self-shadowing (1 without shadows). The light enters along the reference normal of the face and
+decays over the penetration depth :math:`d_r` (eq. 8, pulled back to the reference beam as the paper
+does); the absorbed power per reference volume is (eq. 14)
+
+.. math::  Q = -\partial J/\partial s = \frac{f\,\bar J(\mathbf x)}{d_r}
+           \max\!\big(0, -\mathbf n_l\cdot\operatorname{cof}(\mathbf F)\mathbf N\big)\, e^{-s/d_r},
+
+where :math:`\operatorname{cof}(\mathbf F)\mathbf N = |\operatorname{cof}\mathbf F\,\mathbf N|\,\mathbf n_b`
+carries both the current normal and the current face length per reference length, so that the power
+entering a face is the light flux through it: integrated over the thickness, Q gives
+:math:`J_0 (1 - e^{-H/d_r})` per current face area. s is the reference depth below the face. The
+intensity, the normal and the position x = X + d are evaluated at the material point (within d_r of
+the face, where Q lives). Entry modes (scene ``light.entry``): ``reference-front`` — only the face that
+is the front (-x) face in the reference configuration, as in the paper; ``lit-faces`` — also the back
+and tip faces, whenever they look at the light (a curled beam exposes them).
+"""
+
+from __future__ import annotations
+
+import math
+
+import ngsolve as ng
+
+from .. import units
+from ..fields import FieldView
+
+#: The faces light can enter through (the clamped edge sits in its holder).
+FACES = ("front", "back", "tip")
+
+
+class Light:
+    """The light sheet of a scene and the absorbed-power source it puts into the heat equation.
+
+    Attributes
+    ----------
+    lit : dict of str -> CoefficientFunction
+        Lit fraction per face ("front", "back", "tip"), 1 unless self-shadowing replaces it by a field.
+    on : ngsolve.Parameter
+        1 while the light is on, 0 before ``switch_on_time``.
+    """
+
+    def __init__(self, scene, origin, length):
+        light = scene.light
+        self.peak = units.to_internal(light.peak_intensity, "intensity")
+        self.center = units.to_internal(light.center_height, "length")
+        self.sigma = units.to_internal(light.sigma, "length")
+        self.depth = units.to_internal(light.penetration_depth, "length")
+        alpha = math.radians(light.direction_deg)
+        self.direction = (math.cos(alpha), math.sin(alpha))
+        self.switch_on_time = units.to_internal(light.switch_on_time, "time")
+        self.faces = FACES if light.entry == "lit-faces" else ("front",)
+        self.origin = origin
+        half = units.to_internal(scene.geometry.beam_thickness, "length") / 2
+        x1, x2 = ng.x - origin[0], ng.y - origin[1]
+        self.normals = {"front": (-1.0, 0.0), "back": (1.0, 0.0), "tip": (0.0, 1.0)}
+        self.depths = {"front": x1 + half, "back": half - x1, "tip": length - x2}
+        self.lit = {face: ng.CoefficientFunction(1.0) for face in FACES}
+        self.on = ng.Parameter(1.0)
+
+    def set_time(self, time: float) -> None:
+        """Switch the light according to the scene (time in internal units, ms)."""
+        self.on.Set(1.0 if time >= self.switch_on_time - 1e-12 else 0.0)
+
+    def profile(self, position):
+        """The Gaussian intensity J_bar (eq. 10) at a current position (a 2-vector CF)."""
+        nx, ny = self.direction
+        zeta = -position[0] * ny + (position[1] - self.center) * nx  # distance from the central ray
+        return self.peak * ng.exp(-zeta * zeta / (2 * self.sigma**2))
+
+    def _geometry(self, view: FieldView):
+        """Current position and F at the evaluation level (reference geometry without a solid)."""
+        X = ng.CoefficientFunction((ng.x, ng.y))
+        if "d" not in view:
+            return X, ng.Id(2)
+        return X + view.value("d"), ng.Id(2) + view.gradient("d")
+
+    def flux_through(self, face: str, F):
+        """max(0, -n_l . cof(F) N): projected current face length per reference length (unlit -> 0)."""
+        cof = ng.CoefficientFunction((F[1, 1], -F[1, 0], -F[0, 1], F[0, 0]), dims=(2, 2))
+        normal = ng.CoefficientFunction(self.normals[face])
+        facing = -ng.InnerProduct(ng.CoefficientFunction(self.direction), cof * normal)
+        return ng.IfPos(facing, facing, 0.0)
+
+    def source(self, view: FieldView):
+        """Absorbed power Q per reference volume (internal units W/mm^3), eq. (14)."""
+        position, F = self._geometry(view)
+        intensity = self.on * self.profile(position)
+        total = 0
+        for face in self.faces:
+            decay = ng.exp(-self.depths[face] / self.depth) / self.depth
+            total = total + self.lit[face] * self.flux_through(face, F) * decay
+        return intensity * total
+
+    def incident(self, view: FieldView, face: str):
+        """J_bar max(0, -n_l . cof F N) f on a face: incident power per reference length (W/mm)."""
+        position, F = self._geometry(view)
+        return self.on * self.profile(position) * self.lit[face] * self.flux_through(face, F)

@@ -1,0 +1,284 @@
+"""The time loop: generalized-alpha steps with error-controlled step size, rejection and retry.
+
+Each step solves the coupled residual at the alpha levels with (quasi-)Newton, reusing the factorised
+Jacobian while the step size is unchanged. The local error is estimated from the difference between the
+converged state and an explicit second-order predictor built from the last two rates (Milne's device;
+the factor 1/6 is the trapezoidal rule's, an indicator rather than an exact constant), per field in the
+max norm relative to the field's size: ``|e_f| / (tol * (scale_f + |U_f|))`` with a characteristic
+magnitude scale_f per field. A step whose error exceeds 1 is rejected and retried smaller; a Newton
+failure halves the step. The step changes only when the controller asks for at least 1.25x or at most
+0.8x (so the factorised Jacobian, which depends on dt, survives most steps), growing at most 2x.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass, field
+
+import ngsolve as ng
+
+from . import units
+from .fields import FieldView
+from .linalg import factorize
+from .newton import NewtonFailure, NewtonSolver
+from .timestepping import COMPANION_SUFFIX, AlphaView
+
+log = logging.getLogger(__name__)
+
+
+def _max_abs(vec) -> float:
+    """Max norm of an NGSolve vector (slice)."""
+    return float(abs(vec.FV().NumPy()).max()) if len(vec) else 0.0
+
+
+class StepSizeUnderflow(RuntimeError):
+    """The step size fell below time.dt_min."""
+
+
+@dataclass
+class StepRecord:
+    """What one accepted step did."""
+
+    time: float  # internal units (ms)
+    dt: float
+    iterations: int
+    factorizations: int
+    error: float
+    rejected: int
+    wall_time: float
+
+
+@dataclass
+class TransientStats:
+    steps: list[StepRecord] = field(default_factory=list)
+    rejected: int = 0
+
+
+class _RateView(FieldView):
+    """Consistent initial rates: the unknown vector holds dU/dt at t_0; values are the initial state."""
+
+    def __init__(self, product, alpha: AlphaView):
+        super().__init__(product)
+        self.alpha = alpha
+
+    def _state(self, name):
+        return self.alpha.prev.components[self.product.index[name]]
+
+    def value(self, name):
+        return self._state(name)
+
+    new = value
+
+    def gradient(self, name):
+        return ng.Grad(self._state(name))
+
+    new_gradient = gradient
+
+    def boundary_gradient(self, name):
+        return ng.BoundaryFromVolumeCF(ng.Grad(self._state(name)))
+
+    def velocity(self, name):
+        order = self.alpha.orders[name]
+        if order == 0:
+            return self._zero(name)
+        if order == 2:
+            if self.alpha.scheme == "first-order":
+                return self._state(name + COMPANION_SUFFIX)
+            return self.alpha.prev_rate.components[self.product.index[name]]
+        return self.trial(name)
+
+    def acceleration(self, name):
+        if self.alpha.orders[name] != 2:
+            return self._zero(name)
+        return self.trial(name)  # the unknown in d's own slot is its acceleration (tested with d)
+
+
+class TransientSolver:
+    """Integrates a :class:`~ngslce.simulation.Model` in time.
+
+    Parameters
+    ----------
+    model : ngslce.simulation.Model
+        Built for a transient scene (its product space holds the companion velocity fields).
+    """
+
+    def __init__(self, model):
+        self.model = model
+        scene = model.scene
+        ts = scene.time
+        self.view = AlphaView(model.product, model.scheme, ts.rho_inf)
+        form = model.residual_form(self.view)
+        regions = {n: "|".join(r.regions) for n, r in model.product.requests.items()}
+        kinematics = self.view.kinematics(regions)
+        if kinematics is not None:
+            form += kinematics
+        self.newton = NewtonSolver(form, model.product, model.solver_name, scene.solver.newton_tolerance,
+                                   scene.solver.max_iterations, reuse_jacobian=scene.solver.reuse_jacobian)
+        self.time = 0.0
+        self.dt = units.to_internal(ts.dt_initial, "time")
+        self.dt_min = units.to_internal(ts.dt_min, "time")
+        self.dt_max = units.to_internal(ts.dt_max, "time")
+        self.tolerance, self.adaptive = ts.tolerance, ts.adaptive
+        self.older_rate = ng.GridFunction(model.product.space)  # dU/dt at t_{n-1}, for the predictor
+        self.last_dt = None
+        self.stats = TransientStats()
+        self.scales = {name: req.scale for name, req in model.product.requests.items()}
+        self._dt_used_by_jacobian = None
+
+    # ------------------------------------------------------------------ start
+    def initialize(self) -> None:
+        """Take the model's state as U(0), at rest, and compute consistent initial rates."""
+        view = self.view
+        view.prev.vec.data = self.model.state.vec
+        view.prev_rate.vec[:] = 0.0
+        view.prev_accel.vec[:] = 0.0
+        self.model.set_time(self.time)
+        rates = _RateView(self.model.product, view)
+        form = self.model.residual_form(rates)
+        product = self.model.product
+        free = ng.BitArray(product.space.FreeDofs())
+        for name, order in view.orders.items():
+            # algebraic fields keep their (consistent) initial values; companions are given d_t(0)
+            if order == 0 or name.endswith(COMPANION_SUFFIX):
+                for i in range(product.dof_range(name).start, product.dof_range(name).stop):
+                    free[i] = False
+        unknown = ng.GridFunction(product.space)
+        res = unknown.vec.CreateVector()
+        form.AssembleLinearization(unknown.vec)
+        form.Apply(unknown.vec, res)
+        unknown.vec.data = -1.0 * (factorize(form.mat, free, self.model.solver_name) * res)
+        for name, order in view.orders.items():
+            rng = product.dof_range(name)
+            if order == 0 or name.endswith(COMPANION_SUFFIX):
+                continue
+            if order == 1:
+                view.prev_rate.vec[rng] = unknown.vec[rng]
+            elif view.scheme == "second-order":
+                view.prev_accel.vec[rng] = unknown.vec[rng]
+            else:  # first-order form: d_dot(0) = d_t(0), d_t_dot(0) = acceleration
+                companion = product.dof_range(name + COMPANION_SUFFIX)
+                view.prev_rate.vec[companion] = unknown.vec[rng]
+                view.prev_rate.vec[rng] = view.prev.vec[companion]
+        self.older_rate.vec.data = view.prev_rate.vec
+
+    # ------------------------------------------------------------------ one step
+    def _predict(self, dt: float) -> None:
+        """Initial guess for U_{n+1}: U_n + dt dU/dt_n for dynamic fields, U_n for algebraic ones."""
+        state, view = self.model.state, self.view
+        state.vec.data = view.prev.vec + dt * view.prev_rate.vec
+        for name, order in view.orders.items():
+            if order == 0:
+                rng = self.model.product.dof_range(name)
+                state.vec[rng] = view.prev.vec[rng]
+
+    def _error(self, dt: float) -> float:
+        """Weighted local-error indicator of the converged step (<= 1: acceptable)."""
+        if self.last_dt is None:
+            return 0.0  # no history for the predictor on the first step
+        view, product = self.view, self.model.product
+        second = (view.prev_rate.vec - self.older_rate.vec)
+        pred = view.prev.vec.CreateVector()
+        pred.data = view.prev.vec + dt * view.prev_rate.vec + (0.5 * dt * dt / self.last_dt) * second
+        diff = pred.CreateVector()
+        diff.data = self.model.state.vec - pred
+        worst = 0.0
+        for name, order in view.orders.items():
+            if order == 0 or name.endswith(COMPANION_SUFFIX):
+                # algebraic fields have no local error of their own; a companion velocity is the
+                # rate of its displacement, whose error is measured (its stiff, damped high modes
+                # would otherwise dictate the step)
+                continue
+            rng = product.dof_range(name)
+            if rng.stop == rng.start:
+                continue
+            err = _max_abs(diff[rng]) / 6.0
+            size = _max_abs(self.model.state.vec[rng])
+            worst = max(worst, err / (self.tolerance * (self.scales[name] + size)))
+        return worst
+
+    def _accept(self, dt: float) -> None:
+        rate, accel = self.view.new_rates(self.model.state, dt)
+        self.older_rate.vec.data = self.view.prev_rate.vec
+        self.view.prev.vec.data = self.model.state.vec
+        self.view.prev_rate.vec.data = rate
+        self.view.prev_accel.vec.data = accel
+        self.last_dt = dt
+        self.time += dt
+
+    def step(self) -> StepRecord:
+        """Advance by one accepted step (retrying smaller ones as needed)."""
+        rejected = 0
+        t0 = time.perf_counter()
+        while True:
+            # a python float: numpy.float64 * BaseVector silently yields a numpy array, not an expression
+            dt = self.dt = float(self.dt)
+            if dt < self.dt_min:
+                raise StepSizeUnderflow(f"time step {units.to_si(dt, 'time'):.3e} s fell below time.dt_min "
+                                        f"at t = {units.to_si(self.time, 'time'):.6f} s")
+            if self._dt_used_by_jacobian != dt:
+                self.newton.invalidate()  # the Jacobian carries 1/dt terms
+                self._dt_used_by_jacobian = dt
+            self.view.dt.Set(dt)
+            self.model.set_time(self.time + dt)
+            self._predict(dt)
+            try:
+                stats = self.newton.solve(self.model.state, label=f"t = {units.to_si(self.time + dt, 'time'):.6f} s")
+            except NewtonFailure as err:
+                self.model.state.vec.data = self.view.prev.vec
+                self.dt = dt / 2
+                rejected += 1
+                self.stats.rejected += 1
+                log.info("step %.3e s failed (%s); retrying with half", units.to_si(dt, "time"), err)
+                continue
+            error = self._error(dt) if self.adaptive else 0.0
+            if self.adaptive and error > 1.0:
+                self.model.state.vec.data = self.view.prev.vec
+                # a margin below the estimate: the error of oscillating fields is noisy
+                self.dt = max(dt * max(0.2, 0.7 * error ** (-1 / 3)), 0.5 * self.dt_min)
+                rejected += 1
+                self.stats.rejected += 1
+                continue
+            self._accept(dt)
+            if self.adaptive:
+                factor = 2.0 if error == 0.0 else min(2.0, 0.9 * error ** (-1 / 3))
+                if rejected:
+                    factor = min(factor, 1.0)  # no growth right after a rejection
+                if factor >= 1.25 or factor < 0.8:  # keep dt (and the Jacobian) in between
+                    self.dt = min(self.dt_max, max(dt * factor, self.dt_min))
+            record = StepRecord(self.time, dt, stats.iterations, stats.factorizations, error, rejected,
+                                time.perf_counter() - t0)
+            self.stats.steps.append(record)
+            return record
+
+    def advance_to(self, end_time: float, observer=None) -> None:
+        """Step until ``end_time`` (internal units); ``observer(solver, record)`` after each step."""
+        while self.time < end_time - 1e-12 * max(1.0, end_time):
+            self.dt = min(self.dt, end_time - self.time) if end_time - self.time < 1.5 * self.dt else self.dt
+            record = self.step()
+            if observer is not None:
+                observer(self, record)
+
+    # ------------------------------------------------------------------ checkpoints
+    def checkpoint(self) -> dict:
+        """Everything needed to continue exactly from the current step (numpy arrays, internal units)."""
+        import numpy as np
+
+        v = self.view
+        return {"prev": np.array(v.prev.vec), "prev_rate": np.array(v.prev_rate.vec),
+                "prev_accel": np.array(v.prev_accel.vec), "older_rate": np.array(self.older_rate.vec),
+                "time": self.time, "dt": self.dt, "last_dt": -1.0 if self.last_dt is None else self.last_dt}
+
+    def restore(self, data: dict) -> None:
+        """Continue from :meth:`checkpoint` data (same scene, same dofs)."""
+        v = self.view
+        if len(data["prev"]) != len(v.prev.vec):
+            raise ValueError(f"checkpoint has {len(data['prev'])} dofs, the model {len(v.prev.vec)}: "
+                             "not the same scene or discretisation")
+        for gf, key in ((v.prev, "prev"), (v.prev_rate, "prev_rate"), (v.prev_accel, "prev_accel"),
+                        (self.older_rate, "older_rate")):
+            gf.vec.FV().NumPy()[:] = data[key]
+        self.model.state.vec.data = v.prev.vec
+        self.time, self.dt = float(data["time"]), float(data["dt"])
+        self.last_dt = None if float(data["last_dt"]) < 0 else float(data["last_dt"])
