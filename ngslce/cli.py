@@ -1,6 +1,7 @@
 """The ``ngslce`` command: run scenes, the demo, plots, and report the installation.
 
-    ngslce run SCENE.toml [-o results.h5]   run a scene, write its results file and a PNG
+    ngslce run SCENE.toml [-o results.h5] [--restart old.h5]
+                                            run a scene, write its results file and a PNG
     ngslce demo [-o DIR]                    the small default scene (a few minutes)
     ngslce plot RESULTS.h5 [-o out.png]     summary plot of a results file
     ngslce info [--scene]                   versions and solvers; --scene: every scene field
@@ -19,7 +20,7 @@ log = logging.getLogger("ngslce")
 DEMO_SCENE = "demo.toml"
 
 
-def _run(scene_path: Path, output: Path | None, progress: bool) -> int:
+def _run(scene_path: Path, output: Path | None, progress: bool, restart: Path | None = None) -> int:
     from .plotting import plot_results
     from .run import RunFailed, run_scene
     from .scene import load_scene
@@ -27,7 +28,7 @@ def _run(scene_path: Path, output: Path | None, progress: bool) -> int:
     scene = load_scene(scene_path)
     output = output or Path(scene.output.path)
     try:
-        run_scene(scene, output, progress=progress)
+        run_scene(scene, output, progress=progress, restart_from=restart)
     except RunFailed as err:
         log.error("%s", err)
         if scene.output.png:
@@ -63,6 +64,7 @@ def main(argv=None) -> int:
     p_run = sub.add_parser("run", help="run a scene file")
     p_run.add_argument("scene", type=Path)
     p_run.add_argument("-o", "--output", type=Path, help="results file (default: the scene's output.path)")
+    p_run.add_argument("--restart", type=Path, help="continue from the checkpoint in this results file")
     p_demo = sub.add_parser("demo", help="run the small default scene")
     p_demo.add_argument("-o", "--output-dir", type=Path, default=Path("."), help="where to write demo.h5/.png")
     p_plot = sub.add_parser("plot", help="plot a results file")
@@ -78,7 +80,7 @@ def main(argv=None) -> int:
 
     try:
         if args.command == "run":
-            return _run(args.scene, args.output, not args.quiet)
+            return _run(args.scene, args.output, not args.quiet, args.restart)
         if args.command == "demo":
             with resources.as_file(resources.files("ngslce") / "data" / DEMO_SCENE) as scene_path:
                 return _run(scene_path, args.output_dir / "demo.h5", not args.quiet)

@@ -7,9 +7,11 @@ points' current positions. The tip is the centre of the top edge.
 
 from __future__ import annotations
 
+import ngsolve as ng
 import numpy as np
 
 from . import units
+from .fields import StateView
 
 
 def outline_reference_points(grid, per_edge: int = 4) -> np.ndarray:
@@ -38,3 +40,82 @@ def deformed_outline(model, reference_points: np.ndarray) -> np.ndarray:
 def tip_displacement_si(model) -> np.ndarray:
     """Displacement (m) of the centre of the tip."""
     return units.to_si(np.array(model.tip_displacement()), "length")
+
+
+class Probes:
+    """Fixed reference sample points and the per-step quantities evaluated at them.
+
+    Band averages over the region "near the clamp" (scene [diagnostics], default the lit band
+    x2o +- 3 sigma) use Gauss-Legendre points in the reference beam, so they are exact integrals of the
+    FE fields regardless of how the band cuts the elements.
+
+    Recorded (SI): tip and point-P positions and displacements; mean front and back face temperatures
+    over the band; mean spontaneous curvature over the band,
+    k_s = (1/I) int X1 eps_s(T) dX1 (eq. 22; X1 = x - clamp_x, eps_s = lambda_par - 1, I = H^3/12, sign
+    such that bending towards the light, i.e. a contracted front face, is positive as in the paper's
+    Fig. 5d); absorbed and incident light power per unit depth (W/m).
+    """
+
+    def __init__(self, model, n_along: int = 40, n_across: int = 12):
+        self.model = model
+        scene, grid, mesh = model.scene, model.grid, model.mesh
+        x0, y0 = grid.origin
+        length, half = grid.length, grid.thickness / 2
+        mm = lambda v: units.to_internal(v, "length")  # noqa: E731
+        dg = scene.diagnostics
+        lo, hi = dg.band_from, dg.band_to
+        if scene.light is not None:
+            center = mm(scene.light.center_height) - y0
+            sigma = mm(scene.light.sigma)
+            lo = mm(lo) if lo is not None else center - 3 * sigma
+            hi = mm(hi) if hi is not None else center + 3 * sigma
+        else:
+            lo = mm(lo) if lo is not None else 0.0
+            hi = mm(hi) if hi is not None else length
+        lo, hi = max(0.0, lo), min(length, hi)
+        self.band = (lo, hi)
+        s, w = np.polynomial.legendre.leggauss(n_along)
+        ys = y0 + lo + (s + 1) / 2 * (hi - lo)
+        self.weights_along = w / 2  # averages over the band
+        self.front_points = mesh(np.full(n_along, x0 - half), ys)
+        self.back_points = mesh(np.full(n_along, x0 + half), ys)
+        r, v = np.polynomial.legendre.leggauss(n_across)
+        x1 = r * half
+        gx, gy = np.meshgrid(x1, ys)
+        self.area_points = mesh(x0 + gx.ravel(), gy.ravel())
+        self.area_weights = (np.outer(self.weights_along, v * half)).ravel()  # int dX1, averaged along
+        self.area_x1 = gx.ravel()
+        self.inertia = (2 * half) ** 3 / 12
+        self.tip_point = mesh(np.array([x0]), np.array([y0 + length]))
+        self.p_height = mm(dg.point_p)
+        self.p_point = mesh(np.array([x0]), np.array([y0 + self.p_height]))
+
+    def _vector_at(self, gf, points) -> np.ndarray:
+        return np.asarray(gf(points)).reshape(-1, 2)
+
+    def record(self) -> dict[str, np.ndarray | float]:
+        """The quantities at the current state (SI units)."""
+        model = self.model
+        d = model.displacement()
+        x0, y0 = model.grid.origin
+        out = {}
+        tip = self._vector_at(d, self.tip_point)[0]
+        out["tip_displacement"] = units.to_si(tip, "length")
+        out["tip_position"] = units.to_si(np.array([x0, y0 + model.grid.length]) + tip, "length")
+        p = self._vector_at(d, self.p_point)[0]
+        out["point_p_position"] = units.to_si(np.array([x0, y0 + self.p_height]) + p, "length")
+        if "T" in model.product.index:
+            T = model.product.component(model.state, "T")
+            out["front_temperature"] = float(np.dot(self.weights_along, np.ravel(T(self.front_points))))
+            out["back_temperature"] = float(np.dot(self.weights_along, np.ravel(T(self.back_points))))
+            temps = np.ravel(T(self.area_points))
+            strain = model.stretch_law(temps) - 1.0
+            k_s = np.dot(self.area_weights, self.area_x1 * strain) / self.inertia
+            out["spontaneous_curvature"] = units.to_si(k_s, "curvature")
+        if model.light is not None:
+            view = StateView(model.product, model.state)
+            order = 2 * model.scene.mesh.solid_order + 8
+            absorbed = ng.Integrate(model.light.source(view), model.mesh, order=order,
+                                    definedon=model.mesh.Materials("beam"))
+            out["absorbed_power"] = units.to_si(absorbed, "power_per_length")
+        return out

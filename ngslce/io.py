@@ -49,6 +49,18 @@ def versions() -> dict[str, str]:
             "python": platform.python_version()}
 
 
+def scene_json(scene) -> str:
+    """Every field of a scene, defaults included, as JSON (``null`` = physics off)."""
+    return json.dumps(dataclasses.asdict(scene) | {"source": None}, default=list, indent=1)
+
+
+def _restart_key(resolved: dict) -> dict:
+    """The part of a resolved scene a restart must keep: all but the end time, the output and the name."""
+    key = {k: v for k, v in resolved.items() if k not in ("output", "name", "description", "source")}
+    key["analysis"] = {k: v for k, v in key["analysis"].items() if k != "end_time"}
+    return key
+
+
 class ResultsFile:
     """In-memory results of one run, flushed atomically to ``path``.
 
@@ -67,7 +79,7 @@ class ResultsFile:
                             "git_commit": git_commit(), "status": "running", "message": ""}
         self.attrs.update({f"version_{k}": v for k, v in versions().items()})
         self.scene_toml = scene.source
-        self.scene_json = json.dumps(dataclasses.asdict(scene) | {"source": None}, default=list, indent=1)
+        self.scene_json = scene_json(scene)
         self.groups: dict[str, dict] = {}  # name -> {"attrs": {}, "data": {key: array}, "units": {}}
         self.series: dict[str, dict[str, list]] = {}  # appendable rows, written as arrays
 
@@ -139,3 +151,21 @@ def read_results(path) -> dict:
             if isinstance(g, h5py.Group):
                 out[name] = {k: v[()] for k, v in g.items()} | {"attrs": dict(g.attrs)}
     return out
+
+
+def read_checkpoint(path, scene) -> dict:
+    """The checkpoint and the time series of a results file, to continue a run of ``scene`` from it."""
+    with h5py.File(path, "r") as f:
+        if "checkpoint" not in f:
+            raise ValueError(f"{path}: has no checkpoint to restart from")
+        stored = f["scene_resolved"][()]
+        stored = json.loads(stored.decode() if isinstance(stored, bytes) else stored)
+        if _restart_key(stored) != _restart_key(json.loads(scene_json(scene))):
+            raise ValueError(f"{path}: was written by a different scene; a restart may change only "
+                             "analysis.end_time and [output]")
+        checkpoint = {k: v[()] for k, v in f["checkpoint"].items()}
+        series = {}
+        for group in ("timeseries", "snapshots"):
+            if group in f:
+                series[group] = {k: list(v[()]) for k, v in f[group].items()}
+    return {"checkpoint": checkpoint, "series": series}

@@ -16,12 +16,13 @@ import numpy as np
 import ngsolve as ng
 
 from . import units
-from .diagnostics import deformed_outline, evaluate, outline_reference_points, tip_displacement_si
-from .io import ResultsFile
+from .diagnostics import Probes, deformed_outline, evaluate, outline_reference_points, tip_displacement_si
+from .io import ResultsFile, read_checkpoint
 from .modal import euler_bernoulli_frequencies, modal_analysis
 from .newton import NewtonFailure
 from .simulation import Model
 from .statics import solve_static
+from .transient import StepSizeUnderflow, TransientSolver
 
 log = logging.getLogger(__name__)
 
@@ -77,12 +78,23 @@ def _record_modal(results: ResultsFile, model, outline_ref):
     return modal
 
 
-def run_scene(scene, output, progress: bool = True) -> Path:
-    """Run ``scene`` and write its results to ``output`` (HDF5); returns the path."""
-    output = Path(output)
+def run_scene(scene, output, progress: bool = True, restart_from=None) -> Path:
+    """Run ``scene`` and write its results to ``output`` (HDF5); returns the path.
+
+    ``restart_from``: a results file of the same scene whose checkpoint the run continues from (its
+    time series are carried over); it may be ``output`` itself.
+    """
+    with ng.TaskManager():
+        return _run_scene(scene, Path(output), progress, restart_from)
+
+
+def _run_scene(scene, output: Path, progress: bool, restart_from) -> Path:
     t0 = time.perf_counter()
     model = Model(scene)
+    restart = read_checkpoint(restart_from, scene) if restart_from is not None else None
     results = ResultsFile(output, scene)
+    if restart is not None:
+        results.series = restart["series"]
     results.set_attrs("model", **model.summary())
     outline_ref = outline_reference_points(model.grid)
     results.set("mesh", "outline_reference", units.to_si(outline_ref, "length"), "m")
@@ -98,8 +110,8 @@ def run_scene(scene, output, progress: bool = True) -> Path:
                 _record_static(results, model, outline_ref, progress)
             _record_modal(results, model, outline_ref)
         else:
-            raise NotImplementedError("analysis.kind = 'transient' is provided by the time-stepping issue")
-    except NewtonFailure as err:
+            _record_transient(results, model, outline_ref, progress, restart)
+    except (NewtonFailure, StepSizeUnderflow) as err:
         results.finish("failed", str(err))
         raise RunFailed(f"{scene.name}: {err}; the last converged state is in {output}") from err
     except KeyboardInterrupt:
@@ -109,3 +121,64 @@ def run_scene(scene, output, progress: bool = True) -> Path:
     results.finish("completed")
     log.info("wrote %s (%.1f s)", output, time.perf_counter() - t0)
     return output
+
+
+TIMESERIES_UNITS = {"time": "s", "dt": "s", "tip_displacement": "m", "tip_position": "m",
+                    "point_p_position": "m", "front_temperature": "K", "back_temperature": "K",
+                    "spontaneous_curvature": "1/m", "absorbed_power": "W/m", "wall_time": "s"}
+
+
+def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, restart) -> None:
+    scene = model.scene
+    solver = TransientSolver(model)
+    probes = Probes(model)
+    end = units.to_internal(scene.analysis.end_time, "time")
+    interval = units.to_internal(scene.output.snapshot_interval, "time")
+    if restart is None:
+        solver.initialize()
+    else:
+        solver.restore(restart["checkpoint"])
+    state = {"next_snapshot": solver.time, "steps": 0}
+    bar = _progress(units.to_si(end, "time"), "time (s)", progress)
+    bar.update(units.to_si(solver.time, "time"))
+
+    def write_checkpoint():
+        for key, value in solver.checkpoint().items():
+            results.set("checkpoint", key, value)
+        results.set_attrs("checkpoint", step=state["steps"], internal_units="mm, ms, g, K")
+        results.flush()
+
+    def observer(solver_, record):
+        row = probes.record()
+        results.append("timeseries", units=TIMESERIES_UNITS, time=units.to_si(solver_.time, "time"),
+                       dt=units.to_si(record.dt, "time"), newton_iterations=record.iterations,
+                       factorizations=record.factorizations, error_estimate=record.error,
+                       rejected_steps=record.rejected, wall_time=record.wall_time, **row)
+        if solver_.time >= state["next_snapshot"] - 1e-9 * interval:
+            results.append("snapshots", units={"time": "s", "outline": "m"},
+                           time=units.to_si(solver_.time, "time"), outline=deformed_outline(model, outline_ref))
+            state["next_snapshot"] += interval * max(1, int((solver_.time - state["next_snapshot"]) / interval) + 1)
+        state["steps"] += 1
+        if state["steps"] % scene.output.checkpoint_steps == 0:
+            write_checkpoint()
+        bar.update(units.to_si(solver_.time, "time") - bar.n)
+
+    if restart is None:
+        observer(solver, _initial_record())
+        state["steps"] = 0
+    try:
+        solver.advance_to(end, observer)
+    finally:
+        bar.close()
+        write_checkpoint()
+        newton = solver.newton.total
+        results.set_attrs("timeseries", steps=len(solver.stats.steps), rejected=solver.stats.rejected,
+                          newton_iterations=newton.iterations, factorizations=newton.factorizations,
+                          time_residual_s=newton.time_residual, time_assembly_s=newton.time_assembly,
+                          time_factorization_s=newton.time_factorization, time_solve_s=newton.time_solve)
+
+
+def _initial_record():
+    from .transient import StepRecord
+
+    return StepRecord(time=0.0, dt=0.0, iterations=0, factorizations=0, error=0.0, rejected=0, wall_time=0.0)

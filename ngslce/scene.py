@@ -61,12 +61,13 @@ class MeshOptions:
 
     solid_order: int = parameter(3, "-", "polynomial order of the solid displacement (pressure: one less)",
                                  ge=2, le=8)
-    beam_elements_across: int = parameter(2, "-", "quadrilaterals across the beam thickness", ge=1, le=64)
+    beam_elements_across: int = parameter(3, "-", "quadrilaterals across the beam thickness", ge=1, le=64)
     beam_elements_along: int = parameter(24, "-", "quadrilaterals along the beam length", ge=1, le=4000)
     along_grading: float = parameter(4.0, "-", "ratio of the longest to the shortest (clamp-side) element "
                                      "along the beam; 1 is uniform", ge=1, le=1000)
-    across_grading: float = parameter(1.0, "-", "ratio of the central to the face elements across the "
-                                      "thickness; 1 is uniform", ge=1, le=100)
+    across_grading: float = parameter(3.0, "-", "ratio of the central to the face elements across the "
+                                      "thickness (the light is absorbed within d_r of a face); 1 is "
+                                      "uniform", ge=1, le=100)
     heat_order: int | None = parameter(None, "-", "order of the temperature (default: solid_order)", ge=1,
                                        le=8)
     fluid_order: int = parameter(2, "-", "Taylor-Hood velocity order of the fluid (pressure: one less)",
@@ -220,9 +221,16 @@ class Analysis:
 class TimeStepping:
     """Generalized-alpha time integration."""
 
-    scheme: str = parameter("first-order", "-", "generalized-alpha for first-order systems (Jansen-"
-                            "Whiting-Hulbert) or second-order (Chung-Hulbert)",
-                            choices=("first-order", "second-order"))
+    scheme: str = parameter("auto", "-", "generalized-alpha for first-order systems (Jansen-Whiting-"
+                            "Hulbert: the solid in (d, d_t) form) or second-order (Chung-Hulbert: d alone); "
+                            "'auto': second-order without fluid, first-order with it",
+                            choices=("auto", "first-order", "second-order"))
+
+    def resolved_scheme(self, has_fluid: bool) -> str:
+        """The concrete scheme ('auto' resolved)."""
+        if self.scheme != "auto":
+            return self.scheme
+        return "first-order" if has_fluid else "second-order"
     rho_inf: float = parameter(0.5, "-", "spectral radius at infinite step size", ge=0, le=1)
     dt_initial: float = parameter(1e-4, "s", "first time step", gt=0)
     dt_min: float = parameter(1e-7, "s", "smallest step before the run is declared failed", gt=0)
@@ -259,10 +267,25 @@ class Output:
     png: bool = parameter(True, "-", "write a summary plot next to the results file")
 
 
+@dataclass(frozen=True)
+class Diagnostics:
+    """Where the recorded quantities are taken (reference heights above the clamp, m)."""
+
+    band_from: float | None = parameter(None, "m", "lower end of the 'near the clamp' band, above the "
+                                        "clamp (default: the lit band x2o - 3 sigma)", ge=0)
+    band_to: float | None = parameter(None, "m", "upper end of that band (default: x2o + 3 sigma)", gt=0)
+    point_p: float = parameter(1.0e-3, "m", "height above the clamp of the point P on the centre line "
+                               "(paper Fig. 7)", ge=0)
+
+    def check(self, path, given):
+        if self.band_from is not None and self.band_to is not None and not self.band_from < self.band_to:
+            raise SceneError(f"{path}.band_to", f"{self.band_to!r} must be > band_from = {self.band_from:g} (m)")
+
+
 PHYSICS_SECTIONS = {"heat": Heat, "light": Light, "fluid": Fluid, "mesh_motion": MeshMotion,
                     "gravity": Gravity, "actuation": Actuation}
 ALWAYS_SECTIONS = {"geometry": Geometry, "mesh": MeshOptions, "solid": Solid, "analysis": Analysis,
-                   "time": TimeStepping, "solver": Solver, "output": Output}
+                   "time": TimeStepping, "solver": Solver, "output": Output, "diagnostics": Diagnostics}
 
 
 @dataclass(frozen=True)
@@ -278,6 +301,7 @@ class Scene:
     time: TimeStepping = dataclasses.field(default_factory=TimeStepping)
     solver: Solver = dataclasses.field(default_factory=Solver)
     output: Output = dataclasses.field(default_factory=Output)
+    diagnostics: Diagnostics = dataclasses.field(default_factory=Diagnostics)
     heat: Heat | None = None
     light: Light | None = None
     fluid: Fluid | None = None
@@ -361,6 +385,12 @@ def _check_scene(scene: Scene) -> None:
     if scene.fluid is not None and not scene.mesh.fluid_h_beam <= scene.mesh.fluid_h_max:
         raise SceneError("mesh.fluid_h_beam", f"{scene.mesh.fluid_h_beam!r} must be <= mesh.fluid_h_max = "
                          f"{scene.mesh.fluid_h_max:g} (m)")
+    dg = scene.diagnostics
+    for name in ("band_from", "band_to", "point_p"):
+        value = getattr(dg, name)
+        if value is not None and not value <= g.beam_length:
+            raise SceneError(f"diagnostics.{name}", f"{value!r} lies beyond the beam; must be <= beam_length "
+                             f"= {g.beam_length:g} (m)")
     if scene.analysis.kind == "modal" and scene.fluid is not None:
         raise SceneError("analysis.kind", "'modal' is the dry beam's eigenanalysis; disable [fluid]")
 

@@ -20,6 +20,9 @@ from .linalg import resolve_solver
 from .materials import make_stretch_law
 from .physics.actuation import PrescribedStretch
 from .physics.elasticity import Elasticity
+from .physics.heat import Heat
+from .physics.light import Light
+from .timestepping import companion_requests
 
 log = logging.getLogger(__name__)
 
@@ -29,8 +32,7 @@ class NotAvailableError(RuntimeError):
 
 
 #: Physics switched on by a scene that this version cannot simulate yet (name -> what provides it).
-NOT_YET = {"fluid": "the fluid-structure coupling (issue 5)", "heat": "the heat/light physics (issue 3)",
-           "light": "the heat/light physics (issue 3)"}
+NOT_YET = {"fluid": "the fluid-structure coupling"}
 
 
 class Model:
@@ -57,6 +59,7 @@ class Model:
                                     f"of this version of ngslce; disable it to run")
         self.scene = scene
         self.solver_name = resolve_solver(scene.solver.linear)
+        self.scheme = scene.time.resolved_scheme(scene.fluid is not None)
         ng.SetNumThreads(scene.solver.threads)
         t0 = time.perf_counter()
         self.mesh, self.grid = build_mesh(scene)
@@ -64,8 +67,16 @@ class Model:
         self.physics = {}
         self.actuation = PrescribedStretch(scene) if scene.actuation is not None else None
         self.stretch_law = make_stretch_law(scene.solid.stretch_law)
+        self.light = None
+        if scene.light is not None:
+            self.light = Light(scene, self.grid.origin, self.grid.length)
         self.physics["solid"] = Elasticity(scene, self._stretch)
+        if scene.heat is not None:
+            source = self.light.source if self.light is not None else None
+            self.physics["heat"] = Heat(scene, source)
         requests = [r for p in self.physics.values() for r in p.requests()]
+        if scene.analysis.kind == "transient":
+            requests += companion_requests(requests, self.scheme)
         self.product = build_space(self.mesh, requests)
         self.state = ng.GridFunction(self.product.space)
         self.reset_state()
@@ -80,12 +91,29 @@ class Model:
         if "p" in self.product.index:
             # eq. (7) at F = I, lambda = 1: S = mu I - p I vanishes for p = mu
             self.product.component(self.state, "p").Set(self.solid.shear_modulus)
+        if "T" in self.product.index:
+            self.product.component(self.state, "T").Set(self.physics["heat"].t_initial)
 
     def _stretch(self, view: FieldView):
-        """lambda_par at the evaluation level: prescribed, or 1 (no actuation, no heat)."""
+        """lambda_par at the evaluation level: prescribed, from the temperature, or 1."""
         if self.actuation is not None:
             return self.actuation(view)
+        if "T" in view:
+            return self.stretch_law(view.value("T"))
         return ng.CoefficientFunction(1.0)
+
+    def set_time(self, time: float) -> None:
+        """Time-dependent data at ``time`` (internal units): the light switch."""
+        if self.light is not None:
+            self.light.set_time(time)
+
+    def set_load(self, load: float) -> None:
+        """Scale what drives a static solve: prescribed curvature, gravity, light."""
+        if self.actuation is not None:
+            self.actuation.load.Set(load)
+        self.solid.load.Set(load)
+        if self.light is not None:
+            self.light.on.Set(load)
 
     @property
     def solid(self) -> Elasticity:
@@ -118,4 +146,5 @@ class Model:
         return {"physics": ",".join(self.scene.physics), "elements": self.mesh.ne,
                 "dofs": self.product.space.ndof, "linear_solver": self.solver_name,
                 "fields": ",".join(self.product.index), "meshing_time_s": self.time_meshing,
+                "time_scheme": self.scheme if self.scene.analysis.kind == "transient" else "",
                 "beam_length_m": units.to_si(self.grid.length, "length")}

@@ -1,7 +1,8 @@
 """Static equilibrium by load stepping and Newton.
 
 The load factor s in [0, 1] scales what drives the beam: the prescribed spontaneous curvature of an
-[actuation] table (and the exact-arc clamp values that go with it) and gravity. Increments start at
+[actuation] table (and the exact-arc clamp values that go with it), gravity, and the light (a steady
+lit state: heat at rest, dT/dt = 0). Increments start at
 1/analysis.load_steps, grow after easy steps and are halved after a Newton failure, from the last
 converged state, down to 1e-4.
 """
@@ -30,9 +31,7 @@ class StaticResult:
 
 
 def _apply_load(model, load: float) -> None:
-    if model.actuation is not None:
-        model.actuation.load.Set(load)
-    model.solid.load.Set(load)
+    model.set_load(load)
     if model.scene.solid.clamp == "exact-arc":
         d = model.displacement()
         d.Set(model.actuation.exact_arc_displacement(load), definedon=model.mesh.Boundaries("clamp"))
