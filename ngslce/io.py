@@ -147,6 +147,8 @@ def read_results(path) -> dict:
             raise ValueError(f"{path}: not an ngslce results file")
         out["attrs"] = dict(f.attrs)
         out["scene"] = f["scene"][()].decode() if isinstance(f["scene"][()], bytes) else f["scene"][()]
+        resolved = f["scene_resolved"][()]
+        out["scene_resolved"] = json.loads(resolved.decode() if isinstance(resolved, bytes) else resolved)
         for name, g in f.items():
             if isinstance(g, h5py.Group):
                 out[name] = {k: v[()] for k, v in g.items()} | {"attrs": dict(g.attrs)}

@@ -22,6 +22,7 @@ from .physics.actuation import PrescribedStretch
 from .physics.elasticity import Elasticity
 from .physics.heat import Heat
 from .physics.light import Light
+from .optics.shadow import ShadowCaster
 from .timestepping import companion_requests
 
 log = logging.getLogger(__name__)
@@ -78,6 +79,10 @@ class Model:
         if scene.analysis.kind == "transient":
             requests += companion_requests(requests, self.scheme)
         self.product = build_space(self.mesh, requests)
+        self.shadow = None
+        if scene.light is not None and scene.light.self_shadowing:
+            self.shadow = ShadowCaster(self)
+            self.light.lit.update(self.shadow.fields)
         self.state = ng.GridFunction(self.product.space)
         self.reset_state()
         log.info("model: physics %s, %d elements, %d dofs (%s), solver %s", ", ".join(scene.physics),
@@ -101,6 +106,11 @@ class Model:
         if "T" in view:
             return self.stretch_law(view.value("T"))
         return ng.CoefficientFunction(1.0)
+
+    def update_shadow(self) -> float:
+        """Recompute the self-shadowing lit fractions from the current state (0 if shadows are off);
+        returns the largest change of a facet's lit fraction."""
+        return self.shadow.update() if self.shadow is not None else 0.0
 
     def set_time(self, time: float) -> None:
         """Time-dependent data at ``time`` (internal units): the light switch."""

@@ -18,6 +18,11 @@ from .newton import NewtonFailure, NewtonSolver
 
 log = logging.getLogger(__name__)
 
+#: Fixed-point sweeps between the static shape and its self-shadowing, and their stopping tolerance
+#: (largest change of a facet's lit fraction).
+MAX_SHADOW_SWEEPS = 30
+SHADOW_TOLERANCE = 1e-6
+
 
 @dataclass
 class StaticResult:
@@ -83,6 +88,16 @@ def solve_static(model, observer=None) -> StaticResult:
             increment *= 2
         if observer is not None:
             observer(load, result)
+    # self-shadowing depends on the converged shape: iterate shadow and equilibrium to a fixed point
+    for sweep in range(MAX_SHADOW_SWEEPS):
+        if model.update_shadow() <= SHADOW_TOLERANCE:
+            break
+        stats = newton.solve(model.state, label=f"shadow sweep {sweep + 1}", reference_norm=reference)
+        result.iterations.append(stats.iterations)
+    else:
+        raise NewtonFailure(f"self-shadowing did not settle in {MAX_SHADOW_SWEEPS} sweeps (the static "
+                            "shape may be unstable; run it transient)", newton.field_residuals(model.state.vec),
+                            newton.total)
     result.factorizations = newton.total.factorizations
     result.wall_time = time.perf_counter() - t0
     return result

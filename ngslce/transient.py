@@ -126,6 +126,7 @@ class TransientSolver:
         self.stats = TransientStats()
         self.scales = {name: req.scale for name, req in model.product.requests.items()}
         self._dt_used_by_jacobian = None
+        self.time_shadow = 0.0
 
     # ------------------------------------------------------------------ start
     def initialize(self) -> None:
@@ -162,6 +163,7 @@ class TransientSolver:
                 view.prev_rate.vec[companion] = unknown.vec[rng]
                 view.prev_rate.vec[rng] = view.prev.vec[companion]
         self.older_rate.vec.data = view.prev_rate.vec
+        self.model.update_shadow()
 
     # ------------------------------------------------------------------ one step
     def _predict(self, dt: float) -> None:
@@ -206,6 +208,9 @@ class TransientSolver:
         self.view.prev_accel.vec.data = accel
         self.last_dt = dt
         self.time += dt
+        t0 = time.perf_counter()
+        self.model.update_shadow()  # lagged: the next step sees the shadow of this converged state
+        self.time_shadow += time.perf_counter() - t0
 
     def step(self) -> StepRecord:
         """Advance by one accepted step (retrying smaller ones as needed)."""
@@ -280,5 +285,6 @@ class TransientSolver:
                         (self.older_rate, "older_rate")):
             gf.vec.FV().NumPy()[:] = data[key]
         self.model.state.vec.data = v.prev.vec
+        self.model.update_shadow()
         self.time, self.dt = float(data["time"]), float(data["dt"])
         self.last_dt = None if float(data["last_dt"]) < 0 else float(data["last_dt"])

@@ -1,0 +1,90 @@
+"""Self-shadowing of the deformed beam: the ray tracer's lit fractions as fields for the light physics.
+
+The beam's current outline is sampled at fixed reference points, ``per_edge`` per boundary element edge
+(enough to follow the high-order curved boundary: the chords' deviation from a cubic edge is far below
+the element size), moved by the current displacement and handed to the exact 2D visibility sweep of
+:mod:`ngslce.optics.rays2d`. Each sub-segment's lit fraction is a fraction of its reference length
+(the chord parameter is affine in the reference coordinate), so a boundary element edge ("facet")
+gets the mean of its sub-segments' fractions: 1 lit, 0 shadowed, fractional where it is partly shaded.
+
+The fractions live in piecewise-constant (L2, order 0) fields on the beam, one per face light can enter:
+every element of the beam row (front, back) or column (tip) behind a facet carries that facet's
+fraction, since the light entering there decays within d_r = 5 um of the face. The light physics
+multiplies them into J0 (paper §2.2, eq. 9). They are evaluated from the last converged state, i.e.
+lagged by one time step (tested to converge as dt -> 0), and iterated to a fixed point in statics.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import ngsolve as ng
+
+from ..diagnostics import outline_reference_points
+from .rays2d import lit_polyline
+
+FACE_BOUNDARIES = ("front", "back", "tip")
+
+
+class ShadowCaster:
+    """Computes the lit fraction of every beam facet from the model's current state.
+
+    Parameters
+    ----------
+    model : ngslce.simulation.Model
+        A model with light (``model.light``) and the beam's structured grid.
+    per_edge : int
+        Outline samples per boundary element edge.
+    direction : sequence of 2 floats, optional
+        Direction of the light's travel (default: the model's light).
+    """
+
+    def __init__(self, model, per_edge: int = 4, direction=None):
+        self.model, self.per_edge = model, per_edge
+        self.direction = np.asarray(direction if direction is not None else model.light.direction, float)
+        grid, mesh = model.grid, model.mesh
+        self.reference = outline_reference_points(grid, per_edge)
+        self.points = mesh(self.reference[:, 0], self.reference[:, 1])
+        n1, n2 = len(grid.x1) - 1, len(grid.x2) - 1
+        # outline order (diagnostics.outline_reference_points): clamp (n1), back (n2), tip (n1), front (n2)
+        counts = {"clamp": n1, "back": n2, "tip": n1, "front": n2}
+        self.facet_slices, start = {}, 0
+        for name in ("clamp", "back", "tip", "front"):
+            self.facet_slices[name] = slice(start, start + counts[name])
+            start += counts[name]
+        self.space = ng.L2(mesh, order=0, definedon=mesh.Materials("beam"))
+        self.fields = {face: ng.GridFunction(self.space) for face in FACE_BOUNDARIES}
+        for gf in self.fields.values():
+            gf.vec[:] = 1.0
+        # element -> dof of the L2 space, for the beam's grid elements (row j, column i)
+        self.dofs = np.empty((n2, n1), dtype=np.int64)
+        for el in mesh.Elements(ng.VOL):
+            if el.mat != "beam":
+                continue
+            center = np.mean([mesh[v].point for v in el.vertices], axis=0)
+            i = np.searchsorted(grid.x1 + grid.origin[0], center[0]) - 1
+            j = np.searchsorted(grid.x2 + grid.origin[1], center[1]) - 1
+            self.dofs[j, i] = self.space.GetDofNrs(el)[0]
+        self.facets = {face: np.ones(counts[face]) for face in FACE_BOUNDARIES}
+
+    def current_outline(self) -> np.ndarray:
+        """Current positions (mm) of the outline samples, counter-clockwise."""
+        d = np.asarray(self.model.displacement()(self.points)).reshape(-1, 2)
+        return self.reference + d
+
+    def update(self) -> float:
+        """Recompute the facets' lit fractions from the current state; returns the largest change."""
+        visibility = lit_polyline(self.current_outline(), self.direction, closed=True)
+        per_facet = visibility.lit_fraction.reshape(-1, self.per_edge).mean(axis=1)
+        change = 0.0
+        for face in FACE_BOUNDARIES:
+            values = per_facet[self.facet_slices[face]]
+            if face in ("tip", "front"):  # these run against the grid's index direction
+                values = values[::-1]
+            change = max(change, float(np.abs(values - self.facets[face]).max()))
+            self.facets[face] = values
+            data = self.fields[face].vec.FV().NumPy()
+            if face == "tip":
+                data[self.dofs] = values[None, :]  # a column of elements per tip facet
+            else:
+                data[self.dofs] = values[:, None]  # a row of elements per front/back facet
+        return change
