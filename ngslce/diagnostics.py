@@ -65,14 +65,19 @@ class Probes:
         dg = scene.diagnostics
         lo, hi = dg.band_from, dg.band_to
         if scene.light is not None:
-            center = mm(scene.light.center_height) - y0
-            sigma = mm(scene.light.sigma)
-            lo = mm(lo) if lo is not None else center - 3 * sigma
-            hi = mm(hi) if hi is not None else center + 3 * sigma
+            # where the sheet's central ray crosses the beam's line, and its half-width there
+            alpha = np.radians(scene.light.direction_deg)
+            center = mm(scene.light.center_height) + np.tan(alpha) * x0 - y0
+            half_band = 3 * mm(scene.light.sigma) / np.cos(alpha)
+            lo = mm(lo) if lo is not None else center - half_band
+            hi = mm(hi) if hi is not None else center + half_band
         else:
             lo = mm(lo) if lo is not None else 0.0
             hi = mm(hi) if hi is not None else length
         lo, hi = max(0.0, lo), min(length, hi)
+        if not lo < hi:
+            raise ValueError(f"diagnostics: the band near the clamp [{lo:g}, {hi:g}] mm misses the beam; set "
+                             "diagnostics.band_from and band_to")
         self.band = (lo, hi)
         s, w = np.polynomial.legendre.leggauss(n_along)
         ys = y0 + lo + (s + 1) / 2 * (hi - lo)

@@ -15,6 +15,7 @@ from the left wall), its back face towards +x, its tip is the top edge.
 from __future__ import annotations
 
 import dataclasses
+import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -379,9 +380,15 @@ def _check_scene(scene: Scene) -> None:
         raise SceneError("mesh_motion", "moves the fluid mesh, but there is no [fluid]")
     if scene.solid.clamp == "exact-arc" and (scene.actuation is None or scene.actuation.kind != "arc"):
         raise SceneError("solid.clamp", "'exact-arc' needs [actuation] with kind = 'arc'")
-    if scene.light is not None and not 0 <= scene.light.center_height <= g.tank_height:
-        raise SceneError("light.center_height", f"{scene.light.center_height!r} is outside the tank; must be "
-                         f"in [0, {g.tank_height:g}] (m)")
+    if scene.light is not None:
+        # the sheet's central ray leaves the left wall (x = 0) at center_height; it must cross the tank
+        slope = math.tan(math.radians(scene.light.direction_deg))
+        y0, y1 = scene.light.center_height, scene.light.center_height + slope * g.tank_width
+        if max(y0, y1) < 0 or min(y0, y1) > g.tank_height:
+            raise SceneError("light.center_height", f"{scene.light.center_height!r}: the light's central ray "
+                             f"misses the tank; for direction_deg = {scene.light.direction_deg:g} it must lie "
+                             f"in [{min(0, -slope * g.tank_width):g}, "
+                             f"{max(g.tank_height, g.tank_height - slope * g.tank_width):g}] (m)")
     if scene.fluid is not None and not scene.mesh.fluid_h_beam <= scene.mesh.fluid_h_max:
         raise SceneError("mesh.fluid_h_beam", f"{scene.mesh.fluid_h_beam!r} must be <= mesh.fluid_h_max = "
                          f"{scene.mesh.fluid_h_max:g} (m)")

@@ -73,3 +73,39 @@ def test_static_lit_beam_with_shadows_reaches_a_fixed_point():
     tip = model.tip_displacement()
     assert tip[0] < -1.0  # mm: bent far towards the light
     assert model.update_shadow() <= 1e-6  # the converged shape casts the shadow it was solved with
+
+
+def absorbed_energy(dt, end=40.0):
+    """Light energy (J/m) absorbed in [0, end ms] by a dry beam under steep light (-80 deg, aimed at the
+    clamp region): it bends, its own upper part shades the clamp region from t ~ 15 ms, it cools and
+    swings back; the shadow, evaluated from the previous step, moves across the facets continuously."""
+    from ngslce.diagnostics import Probes
+    from ngslce.transient import TransientSolver
+
+    angle = -80.0
+    center = 9.0e-3 - math.tan(math.radians(angle)) * 12.47e-3  # the central ray crosses x_front at 9 mm
+    model = Model(loads_scene(f"[mesh]\nbeam_elements_along = 12\n[heat]\n[light]\ndirection_deg = {angle}\n"
+                              f"center_height = {center}\n[analysis]\nkind = 'transient'\n[time]\nadaptive = false\n"))
+    solver = TransientSolver(model)
+    solver.dt = dt
+    solver.initialize()
+    probes = Probes(model)
+    energy, power = 0.0, probes.record()["absorbed_power"]
+    shaded = False
+    while solver.time < end - 1e-9:
+        solver.step()
+        new = probes.record()["absorbed_power"]
+        energy += 0.5 * (power + new) * dt * 1e-3
+        power = new
+        shaded = shaded or model.shadow.facets["front"].min() < 0.5
+    assert shaded
+    return energy
+
+
+def test_lagged_shadow_coupling_converges_with_dt():
+    """The shadow lags one step behind the shape: a first-order error, so halving dt should about halve
+    the change of the absorbed energy (measured ratios 1.6, 2.0)."""
+    energies = [absorbed_energy(dt) for dt in (1.0, 0.5, 0.25, 0.125)]
+    changes = np.abs(np.diff(energies))
+    assert np.all(changes[1:] < changes[:-1] / 1.4), energies
+    assert changes[-1] < 2e-3 * energies[-1]  # the finest pair agrees to 0.2 %
