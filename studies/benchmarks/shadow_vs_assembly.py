@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import time
 
 import ngsolve as ng
 import numpy as np
@@ -26,16 +25,7 @@ from ngslce.scene import loads_scene
 from ngslce.simulation import Model
 from ngslce.statics import solve_static
 from ngslce.transient import TransientSolver
-
-
-def best_time(fn, repeat: int) -> float:
-    """Smallest wall time of ``repeat`` calls (s)."""
-    best = math.inf
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - start)
-    return best
+from shadow_cost import _best_time as best_time  # the same best-of-N timer (this folder)
 
 
 def measure(repeat: int = 5) -> dict:
