@@ -34,7 +34,9 @@ class RunFailed(RuntimeError):
 def _progress(total: float, desc: str, enabled: bool):
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, disable=not enabled, bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g}")
+    # at most one update a second: logs of non-interactive runs stay short
+    return tqdm(total=total, desc=desc, disable=not enabled, mininterval=1.0,
+                bar_format="{l_bar}{bar}| {n:.3g}/{total:.3g}")
 
 
 def _record_static(results: ResultsFile, model, outline_ref, progress: bool):
@@ -84,6 +86,7 @@ def run_scene(scene, output, progress: bool = True, restart_from=None) -> Path:
     ``restart_from``: a results file of the same scene whose checkpoint the run continues from (its
     time series are carried over); it may be ``output`` itself.
     """
+    ng.SetNumThreads(scene.solver.threads)  # before the task manager starts, which then keeps it
     with ng.TaskManager():
         return _run_scene(scene, Path(output), progress, restart_from)
 
