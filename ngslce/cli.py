@@ -4,6 +4,7 @@
                                             run a scene, write its results file and a PNG
     ngslce demo [-o DIR]                    the small default scene (a few minutes)
     ngslce plot RESULTS.h5 [-o out.png]     summary plot of a results file
+    ngslce analyze RESULTS.h5               motion kind, frequency, amplitude, mode of a transient run
     ngslce info [--scene]                   versions and solvers; --scene: every scene field
 """
 
@@ -37,6 +38,10 @@ def _run(scene_path: Path, output: Path | None, progress: bool, restart: Path | 
     print(f"results: {output}")
     if scene.output.png:
         print(f"plot:    {plot_results(output)}")
+    if scene.analysis.kind == "transient":
+        from .summary import summarize
+
+        print(summarize(output).as_text())
     return 0
 
 
@@ -70,6 +75,8 @@ def main(argv=None) -> int:
     p_plot = sub.add_parser("plot", help="plot a results file")
     p_plot.add_argument("results", type=Path)
     p_plot.add_argument("-o", "--output", type=Path)
+    p_analyze = sub.add_parser("analyze", help="frequency, amplitude and mode of a transient run")
+    p_analyze.add_argument("results", type=Path)
     p_info = sub.add_parser("info", help="versions and available solvers")
     p_info.add_argument("--scene", action="store_true", help="list every scene field with units and ranges")
     args = parser.parse_args(argv)
@@ -88,6 +95,11 @@ def main(argv=None) -> int:
             from .plotting import plot_results
 
             print(plot_results(args.results, args.output))
+            return 0
+        if args.command == "analyze":
+            from .summary import summarize
+
+            print(summarize(args.results).as_text())
             return 0
         return _info(args.scene)
     except SceneError as err:
