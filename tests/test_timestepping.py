@@ -44,7 +44,10 @@ class Oscillator:
         return form
 
     def set_time(self, time):
-        pass
+        pass  # no time-dependent data
+
+    def update_shadow(self):
+        return 0.0  # no light
 
 
 def run_oscillator(scheme, rho_inf, steps, periods=2.0, **kwargs):
