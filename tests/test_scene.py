@@ -96,3 +96,15 @@ def test_load_scene_keeps_the_source(tmp_path):
     path.write_text("[geometry\n")
     with pytest.raises(SceneError, match="not valid TOML"):
         load_scene(path)
+
+
+def test_shipped_scenes_load():
+    """Every scene file the project ships is valid (a typo there would only surface at run time)."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    files = sorted((root / "studies" / "scenes").glob("*.toml")) + sorted((root / "ngslce" / "data").glob("*.toml"))
+    assert len(files) >= 5
+    for path in files:
+        scene = load_scene(path)
+        assert scene.name == path.stem, path
