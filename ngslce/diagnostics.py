@@ -53,7 +53,8 @@ class Probes:
     over the band; mean spontaneous curvature over the band,
     k_s = (1/I) int X1 eps_s(T) dX1 (eq. 22; X1 = x - clamp_x, eps_s = lambda_par - 1, I = H^3/12, sign
     such that bending towards the light, i.e. a contracted front face, is positive as in the paper's
-    Fig. 5d); absorbed and incident light power per unit depth (W/m).
+    Fig. 5d); absorbed and incident light power per unit depth (W/m); with a fluid, the mesh quality
+    min det(I + grad d) over the fluid's integration points (1 undeformed, <= 0 inverted).
     """
 
     def __init__(self, model, n_along: int = 40, n_across: int = 12):
@@ -82,8 +83,12 @@ class Probes:
         s, w = np.polynomial.legendre.leggauss(n_along)
         ys = y0 + lo + (s + 1) / 2 * (hi - lo)
         self.weights_along = w / 2  # averages over the band
-        self.front_points = mesh(np.full(n_along, x0 - half), ys)
-        self.back_points = mesh(np.full(n_along, x0 + half), ys)
+        # in the tank the faces are beam-fluid interfaces and a point on them may be found in a fluid
+        # element, where the beam's T is not defined: sample just inside the beam (1e-3 H changes T by
+        # ~1e-6 K: the face gradient is h (T - T_env) / k_perp)
+        inset = 1e-3 * grid.thickness if scene.fluid is not None else 0.0
+        self.front_points = mesh(np.full(n_along, x0 - half + inset), ys)
+        self.back_points = mesh(np.full(n_along, x0 + half - inset), ys)
         r, v = np.polynomial.legendre.leggauss(n_across)
         x1 = r * half
         gx, gy = np.meshgrid(x1, ys)
@@ -123,4 +128,8 @@ class Probes:
             absorbed = ng.Integrate(model.light.source(view), model.mesh, order=order,
                                     definedon=model.mesh.Materials("beam"))
             out["absorbed_power"] = units.to_si(absorbed, "power_per_length")
+        min_det = model.mesh_min_det()
+        if min_det is not None:
+            # quality of the ALE map: min det(I + grad d) over the fluid's integration points
+            out["mesh_min_det"] = min_det
         return out

@@ -47,6 +47,14 @@ class FieldRequest:
     dirichlet: tuple[str, ...] = ()
     time_order: int = 0
     scale: float = 1.0
+    #: Per-region orders when requests of different orders were merged (region, order); empty: ``order``
+    #: everywhere. The field then has variable order: each element gets its region's order, an edge the
+    #: highest order of its elements, so that the field stays continuous (build_space).
+    region_orders: tuple[tuple[str, int], ...] = ()
+
+    def order_of(self, region: str) -> int:
+        """The polynomial order on volume region ``region``."""
+        return dict(self.region_orders).get(region, self.order)
 
 
 @dataclass
@@ -74,15 +82,40 @@ def merge_requests(requests: list[FieldRequest]) -> dict[str, FieldRequest]:
         if old is None:
             merged[req.name] = req
             continue
-        if (old.kind, old.order) != (req.kind, req.order):
-            raise ValueError(f"field {req.name!r} requested as {old.kind} order {old.order} and as "
-                             f"{req.kind} order {req.order}")
+        if old.kind != req.kind:
+            raise ValueError(f"field {req.name!r} requested as {old.kind} and as {req.kind}")
+        orders = {r: old.order_of(r) for r in old.regions}
+        for region in req.regions:
+            if orders.setdefault(region, req.order_of(region)) != req.order_of(region):
+                raise ValueError(f"field {req.name!r} requested with order {orders[region]} and order "
+                                 f"{req.order_of(region)} on region {region!r}")
+        top = max(orders.values())
         merged[req.name] = FieldRequest(
-            req.name, req.kind, req.order,
+            req.name, req.kind, top,
             tuple(dict.fromkeys(old.regions + req.regions)),
             tuple(dict.fromkeys(old.dirichlet + req.dirichlet)),
-            max(old.time_order, req.time_order), max(old.scale, req.scale))
+            max(old.time_order, req.time_order), max(old.scale, req.scale),
+            tuple((r, o) for r, o in orders.items() if o != top))
     return merged
+
+
+def _lower_orders(space: ng.FESpace, mesh: ng.Mesh, req: FieldRequest) -> None:
+    """Variable order: elements of lower-order regions get their order, and so do their edges unless an
+    edge also belongs to an element of higher order (continuity across the region interface)."""
+    low = dict(req.region_orders)
+    edge_order: dict[int, int] = {}
+    for el in mesh.Elements(ng.VOL):
+        if el.mat not in req.regions:
+            continue
+        order = low.get(el.mat, req.order)
+        if el.mat in low:
+            space.SetOrder(ng.NodeId(ng.ELEMENT, el.nr), order)
+        for edge in el.edges:
+            edge_order[edge.nr] = max(edge_order.get(edge.nr, 0), order)
+    for nr, order in edge_order.items():
+        if order < req.order:
+            space.SetOrder(ng.NodeId(ng.EDGE, nr), order)
+    space.Update()
 
 
 def build_space(mesh: ng.Mesh, requests: list[FieldRequest]) -> ProductSpace:
@@ -94,7 +127,10 @@ def build_space(mesh: ng.Mesh, requests: list[FieldRequest]) -> ProductSpace:
         kwargs = {"order": req.order, "definedon": mesh.Materials(regions)}
         if req.dirichlet:
             kwargs["dirichlet"] = "|".join(req.dirichlet)
-        spaces.append(SPACES[req.kind](mesh, **kwargs))
+        component = SPACES[req.kind](mesh, **kwargs)
+        if req.region_orders:
+            _lower_orders(component, mesh, req)
+        spaces.append(component)
         index[name] = i
     space = ng.FESpace(spaces) if len(spaces) > 1 else ng.FESpace([spaces[0]])
     return ProductSpace(space=space, requests=merged, index=index)

@@ -128,7 +128,8 @@ def _run_scene(scene, output: Path, progress: bool, restart_from) -> Path:
 
 TIMESERIES_UNITS = {"time": "s", "dt": "s", "tip_displacement": "m", "tip_position": "m",
                     "point_p_position": "m", "front_temperature": "K", "back_temperature": "K",
-                    "spontaneous_curvature": "1/m", "absorbed_power": "W/m", "wall_time": "s"}
+                    "spontaneous_curvature": "1/m", "absorbed_power": "W/m", "wall_time": "s",
+                    "mesh_min_det": "-"}
 
 
 def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, restart) -> None:

@@ -2,8 +2,16 @@
 
 ``Model(scene)`` meshes the scene (the beam alone when there is no fluid), creates one object per active
 physics, merges their field requests into one product space and keeps the state GridFunction. The
-analyses (:mod:`ngslce.statics`, :mod:`ngslce.modal`, later the time integration) work on a Model;
-none of them is inside a physics module.
+analyses (:mod:`ngslce.statics`, :mod:`ngslce.modal`, :mod:`ngslce.transient`) work on a Model; none of
+them is inside a physics module.
+
+With a fluid the problem is monolithic (design note §3, after NGSolve's Turek-Hron FSI tutorial): one
+continuous velocity v over beam and fluid (the fluid's velocity, and the beam's, whose momentum is tested
+with the same test function), one displacement d over the whole mesh (the beam's in the beam, the ALE
+mesh displacement in the fluid, from :mod:`ngslce.physics.mesh_motion`), the fluid pressure on the fluid
+only. The shared fields have variable order: the solid's order on the beam's elements, the fluid's on
+the fluid's, and on the interface edges the higher of the two. The mesh equation enters through a
+:class:`~ngslce.physics.mesh_motion.DecoupledForm`, so that it never acts on the beam.
 """
 
 from __future__ import annotations
@@ -21,7 +29,9 @@ from .materials import make_stretch_law
 from .physics.actuation import PrescribedStretch
 from .physics.elasticity import Elasticity
 from .physics.heat import Heat
+from .physics.fluid import Fluid
 from .physics.light import Light
+from .physics.mesh_motion import DecoupledForm, MeshMotion, MeshQuality
 from .optics.shadow import ShadowCaster
 from .timestepping import companion_requests
 
@@ -33,7 +43,7 @@ class NotAvailableError(RuntimeError):
 
 
 #: Physics switched on by a scene that this version cannot simulate yet (name -> what provides it).
-NOT_YET = {"fluid": "the fluid-structure coupling"}
+NOT_YET: dict[str, str] = {}
 
 
 class Model:
@@ -61,7 +71,6 @@ class Model:
         self.scene = scene
         self.solver_name = resolve_solver(scene.solver.linear)
         self.scheme = scene.time.resolved_scheme(scene.fluid is not None)
-        ng.SetNumThreads(scene.solver.threads)
         t0 = time.perf_counter()
         self.mesh, self.grid = build_mesh(scene)
         self.time_meshing = time.perf_counter() - t0
@@ -71,14 +80,33 @@ class Model:
         self.light = None
         if scene.light is not None:
             self.light = Light(scene, self.grid.origin, self.grid.length)
-        self.physics["solid"] = Elasticity(scene, self._stretch)
+        self.physics["solid"] = Elasticity.from_scene(scene, self._stretch)
         if scene.heat is not None:
             source = self.light.source if self.light is not None else None
             self.physics["heat"] = Heat(scene, source)
+        self.mesh_motion = None
+        if scene.fluid is not None:
+            fluid = Fluid.from_scene(scene)
+            fluid.check_mesh(self.mesh)
+            self.physics["fluid"] = fluid
+            self.mesh_motion = MeshMotion.from_scene(scene, self.solid.shear_modulus, scale=self.solid.scale)
         requests = [r for p in self.physics.values() for r in p.requests()]
+        if self.mesh_motion is not None:
+            requests += self.mesh_motion.requests()
         if scene.analysis.kind == "transient":
-            requests += companion_requests(requests, self.scheme)
+            # with a fluid, d's velocity is the shared v (the solid writes d_t = v)
+            provided = ("d",) if self.mesh_motion is not None else ()
+            requests += companion_requests(requests, self.scheme, provided)
         self.product = build_space(self.mesh, requests)
+        #: rows of the mesh equation (the fluid's interior d dofs), None without a fluid
+        self.static_rows = None if self.mesh_motion is None else self.mesh_motion.mesh_dofs(self.product)
+        #: fields the step-size control does not measure: with a fluid, v. In the beam v is the rate of
+        #: d, whose error is measured (as for the dry companion d_t); in the fluid it follows the beam's
+        #: wall velocity, stiff axial modes included (measured: with v in the control, dt stays at
+        #: 0.03-0.08 ms in the first 5 ms of the lit beam, limited by v next to the lit band). The
+        #: fluid's effect on the beam is measured through d.
+        self.unmeasured_fields = ("v",) if self.mesh_motion is not None else ()
+        self._quality = None
         self.shadow = None
         if scene.light is not None and scene.light.self_shadowing:
             self.shadow = ShadowCaster(self)
@@ -129,12 +157,32 @@ class Model:
     def solid(self) -> Elasticity:
         return self.physics["solid"]
 
-    def residual_form(self, view: FieldView) -> ng.BilinearForm:
-        """The nonlinear residual of all active physics, written with ``view``."""
-        form = ng.BilinearForm(self.product.space, symmetric=False)
-        for physics in self.physics.values():
-            form += physics.residual(view)
-        return form
+    def residual_form(self, view: FieldView):
+        """The nonlinear residual of all active physics, written with ``view`` (an ngsolve
+        BilinearForm, or with a fluid a :class:`~ngslce.physics.mesh_motion.DecoupledForm`)."""
+        if self.mesh_motion is None:
+            form = ng.BilinearForm(self.product.space, symmetric=False)
+            for physics in self.physics.values():
+                form += physics.residual(view)
+            return form
+        # compiled integrands: the FSI residual is evaluated several times per step (measured on the
+        # tank, 13k dofs: fluid residual 5.6 -> 3.9 ms, mesh 2.2 -> 1.2 ms); heat is cheap, and its
+        # boundary term (BoundaryFromVolumeCF) is not compilable
+        terms = [physics.residual(view) if name == "heat" else physics.residual(view).Compile()
+                 for name, physics in self.physics.items()]
+        main = terms[0]
+        for term in terms[1:]:
+            main = main + term
+        return DecoupledForm(self.product.space, main, self.mesh_motion.residual(view).Compile(),
+                             self.static_rows)
+
+    def mesh_min_det(self) -> float | None:
+        """min det(I + grad d) over the fluid's integration points (None without a fluid)."""
+        if self.mesh_motion is None:
+            return None
+        if self._quality is None:
+            self._quality = MeshQuality(self.mesh, self.displacement(), order=2 * self.mesh_motion.order + 2)
+        return self._quality()
 
     def displacement(self) -> ng.GridFunction:
         """The displacement component of the state (internal units, mm)."""

@@ -4,9 +4,12 @@ Two variants, both second-order accurate with high-frequency damping set by rho_
 
 * ``first-order`` (Jansen, Whiting & Hulbert 2000) for :math:`M\dot U + R(U) = 0`. Every field of
   time order 2 (the displacement d) gets a companion velocity field ``d_t`` with the kinematic equation
-  :math:`\dot d = d_t`, so the solid is integrated in first-order form together with heat (and, later,
-  the fluid). With :math:`\alpha_m = (3 - \rho_\infty)/(2(1 + \rho_\infty))`,
-  :math:`\alpha_f = 1/(1 + \rho_\infty)`, :math:`\gamma = 1/2 + \alpha_m - \alpha_f`:
+  :math:`\dot d = d_t`, so the solid is integrated in first-order form together with heat — unless a
+  physics provides the velocity itself (monolithic FSI: the fluid's velocity v is the beam's, and the
+  solid writes its kinematics d_t = v in the beam; d in the fluid is the mesh displacement). Such a
+  field is then integrated like a first-order one: its rate is the JWH rate below. With
+  :math:`\alpha_m = (3 - \rho_\infty)/(2(1 + \rho_\infty))`, :math:`\alpha_f = 1/(1 + \rho_\infty)`,
+  :math:`\gamma = 1/2 + \alpha_m - \alpha_f`:
 
   .. math:: \dot U_{n+1} = \frac{U_{n+1} - U_n}{\gamma\,\Delta t} - \frac{1-\gamma}{\gamma}\dot U_n,\quad
             U_{n+\alpha_f} = U_n + \alpha_f (U_{n+1} - U_n),\quad
@@ -68,13 +71,14 @@ def _check_rho(rho_inf: float) -> None:
         raise ValueError(f"time.rho_inf = {rho_inf!r} is out of range; must be >= 0 and <= 1")
 
 
-def companion_requests(requests: list[FieldRequest], scheme: str) -> list[FieldRequest]:
-    """The velocity fields the first-order scheme adds for every second-order field."""
+def companion_requests(requests: list[FieldRequest], scheme: str, provided=()) -> list[FieldRequest]:
+    """The velocity fields the first-order scheme adds for every second-order field, except those in
+    ``provided`` (fields whose velocity is another field, with kinematics written by their physics)."""
     if scheme != "first-order":
         return []
     return [FieldRequest(r.name + COMPANION_SUFFIX, r.kind, r.order, r.regions, r.dirichlet, 1,
                          r.scale / VELOCITY_SCALE_TIME)
-            for r in requests if r.time_order == 2]
+            for r in requests if r.time_order == 2 and r.name not in provided]
 
 
 class AlphaView(FieldView):
@@ -122,6 +126,10 @@ class AlphaView(FieldView):
     def _second_order_field(self, name) -> bool:
         return self.scheme == "second-order" and self.orders[name] == 2
 
+    def has_companion(self, name) -> bool:
+        """Whether the first-order form integrates field ``name`` through a companion ``name_t``."""
+        return self.scheme == "first-order" and name + COMPANION_SUFFIX in self.orders
+
     # --- the FieldView interface -------------------------------------------------------------------
     def value(self, name):
         if self.orders[name] == 0:
@@ -151,7 +159,7 @@ class AlphaView(FieldView):
         if self._second_order_field(name):
             v0 = self._prev(self.prev_rate, name)
             return v0 + (1 - self.second.alpha_f) * (self._velocity_new(name) - v0)
-        if order == 2:  # first-order form: the companion field is the velocity
+        if order == 2 and self.has_companion(name):  # first-order form: the companion is the velocity
             return self.value(name + COMPANION_SUFFIX)
         return self._rate_alpha(name)
 
@@ -161,13 +169,16 @@ class AlphaView(FieldView):
         if self._second_order_field(name):
             a0 = self._prev(self.prev_accel, name)
             return a0 + (1 - self.second.alpha_m) * (self._accel_new(name) - a0)
+        if not self.has_companion(name):
+            raise ValueError(f"field {name!r} has its velocity in another field: write its inertia with "
+                             "that field's velocity")
         return self._rate_alpha(name + COMPANION_SUFFIX)
 
     def kinematics(self, regions: dict[str, str]):
         """First-order form only: the residual of d_dot = d_t for every second-order field."""
         form = None
         for name, order in self.orders.items():
-            if order == 2 and self.scheme == "first-order":
+            if order == 2 and self.has_companion(name):
                 companion = name + COMPANION_SUFFIX
                 dx = ng.dx(regions[name]) if regions.get(name) else ng.dx
                 term = (self._rate_alpha(name) - self.value(companion)) * self.test(companion) * dx

@@ -84,10 +84,11 @@ class _RateView(FieldView):
         if order == 0:
             return self._zero(name)
         if order == 2:
-            if self.alpha.scheme == "first-order":
+            if self.alpha.has_companion(name):
                 return self._state(name + COMPANION_SUFFIX)
-            return self.alpha.prev_rate.components[self.product.index[name]]
-        return self.trial(name)
+            if self.alpha.scheme == "second-order":
+                return self.alpha.prev_rate.components[self.product.index[name]]
+        return self.trial(name)  # first-order fields and fields whose velocity is another field
 
     def acceleration(self, name):
         if self.alpha.orders[name] != 2:
@@ -145,6 +146,11 @@ class TransientSolver:
             if order == 0 or name.endswith(COMPANION_SUFFIX):
                 for i in range(product.dof_range(name).start, product.dof_range(name).stop):
                     free[i] = False
+        # rows without a time derivative (the mesh equation): the run starts at rest, so the mesh rate
+        # is zero there, consistent with the interface rate v(0) = 0
+        static_rows = getattr(self.model, "static_rows", None)
+        if static_rows is not None:
+            free = free & ~static_rows
         unknown = ng.GridFunction(product.space)
         res = unknown.vec.CreateVector()
         form.AssembleLinearization(unknown.vec)
@@ -154,7 +160,7 @@ class TransientSolver:
             rng = product.dof_range(name)
             if order == 0 or name.endswith(COMPANION_SUFFIX):
                 continue
-            if order == 1:
+            if order == 1 or (order == 2 and view.scheme == "first-order" and not view.has_companion(name)):
                 view.prev_rate.vec[rng] = unknown.vec[rng]
             elif view.scheme == "second-order":
                 view.prev_accel.vec[rng] = unknown.vec[rng]
@@ -186,11 +192,12 @@ class TransientSolver:
         diff = pred.CreateVector()
         diff.data = self.model.state.vec - pred
         worst = 0.0
+        skipped = getattr(self.model, "unmeasured_fields", ())
         for name, order in view.orders.items():
-            if order == 0 or name.endswith(COMPANION_SUFFIX):
+            if order == 0 or name.endswith(COMPANION_SUFFIX) or name in skipped:
                 # algebraic fields have no local error of their own; a companion velocity is the
                 # rate of its displacement, whose error is measured (its stiff, damped high modes
-                # would otherwise dictate the step)
+                # would otherwise dictate the step); so is a velocity the model names as unmeasured
                 continue
             rng = product.dof_range(name)
             if rng.stop == rng.start:
