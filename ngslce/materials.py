@@ -128,5 +128,8 @@ def st_venant_kirchhoff_first_piola(F, shear_modulus, lame_lambda):
 
 
 def cofactor(F):
-    """cof F = det(F) F^-T of a 2x2 matrix CoefficientFunction."""
+    """cof F = det(F) F^-T of a 2x2 matrix CoefficientFunction, written out (valid for singular F too).
+
+    Also Nanson's map of a reference normal to the current area normal: n da = cof(F) N dA.
+    """
     return ng.CoefficientFunction((F[1, 1], -F[1, 0], -F[0, 1], F[0, 0]), dims=(2, 2))

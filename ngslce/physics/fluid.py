@@ -62,18 +62,10 @@ from dataclasses import dataclass
 import ngsolve as ng
 
 from .. import units
+from ..materials import cofactor  # cof A = det(A) A^-T (Nanson: n da = cof(F) N dA)
 from ..fields import FieldRequest, FieldView
 
 MODELS = ("stokes", "navier-stokes")
-
-
-def cofactor(A):
-    """cof A = det(A) A^-T of a 2x2 matrix, written out (also valid for singular A).
-
-    Nanson's formula n da = cof(F) N dA only needs F on the tangent of the boundary, so on boundary
-    elements the surface gradient of d (what NGSolve's Grad of a GridFunction gives there) suffices.
-    """
-    return ng.CoefficientFunction((A[1, 1], -A[1, 0], -A[0, 1], A[0, 0]), dims=(2, 2))
 
 
 class Fluid:

@@ -33,6 +33,7 @@ import math
 import ngsolve as ng
 
 from .. import units
+from ..materials import cofactor
 from ..fields import FieldView
 
 #: The faces light can enter through (the clamped edge sits in its holder).
@@ -87,7 +88,7 @@ class Light:
 
     def flux_through(self, face: str, F):
         """max(0, -n_l . cof(F) N): projected current face length per reference length (unlit -> 0)."""
-        cof = ng.CoefficientFunction((F[1, 1], -F[1, 0], -F[0, 1], F[0, 0]), dims=(2, 2))
+        cof = cofactor(F)
         normal = ng.CoefficientFunction(self.normals[face])
         facing = -ng.InnerProduct(ng.CoefficientFunction(self.direction), cof * normal)
         return ng.IfPos(facing, facing, 0.0)

@@ -44,6 +44,7 @@ from __future__ import annotations
 import numpy as np
 import ngsolve as ng
 
+from ..materials import cofactor
 from ..fields import FieldRequest, FieldView
 
 STIFFENING = ("none", "inverse-area")
@@ -133,7 +134,7 @@ class MeshMotion:
         """P_m = dW/dF of the Yeoh energy density (without s and the weight)."""
         F = ng.Id(2) + grad_d
         J = ng.Det(F)
-        cof = ng.CoefficientFunction((F[1, 1], -F[1, 0], -F[0, 1], F[0, 0]), dims=(2, 2))
+        cof = cofactor(F)
         trace = ng.InnerProduct(F, F) + 1  # tr C of the plane-strain deformation (out of plane: 1)
         iso = J ** (-2.0 / 3.0)  # NaN for J <= 0: an inverted element fails the residual evaluation
         A = iso * trace - 3
