@@ -38,14 +38,6 @@ from .timestepping import companion_requests
 log = logging.getLogger(__name__)
 
 
-class NotAvailableError(RuntimeError):
-    """The scene asks for a physics or analysis this version of ngslce does not provide."""
-
-
-#: Physics switched on by a scene that this version cannot simulate yet (name -> what provides it).
-NOT_YET: dict[str, str] = {}
-
-
 class Model:
     """A scene's mesh, physics and unknowns.
 
@@ -64,10 +56,6 @@ class Model:
     """
 
     def __init__(self, scene):
-        missing = [name for name in scene.physics if name in NOT_YET]
-        if missing:
-            raise NotAvailableError(f"[{missing[0]}] is switched on, but {NOT_YET[missing[0]]} is not part "
-                                    f"of this version of ngslce; disable it to run")
         self.scene = scene
         self.solver_name = resolve_solver(scene.solver.linear)
         self.scheme = scene.time.resolved_scheme(scene.fluid is not None)

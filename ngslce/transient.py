@@ -13,7 +13,6 @@ failure halves the step. The step changes only when the controller asks for at l
 from __future__ import annotations
 
 import logging
-import math
 import time
 from dataclasses import dataclass, field
 

@@ -13,7 +13,6 @@ import pytest
 from netgen.geom2d import unit_square
 
 from ngslce.fields import FieldRequest, ProductSpace
-from ngslce.scene import loads_scene
 from ngslce.timestepping import AlphaParameters, companion_requests
 from ngslce.transient import TransientSolver
 
