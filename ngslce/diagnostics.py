@@ -99,6 +99,18 @@ class Probes:
         self.tip_point = mesh(np.array([x0]), np.array([y0 + length]))
         self.p_height = mm(dg.point_p)
         self.p_point = mesh(np.array([x0]), np.array([y0 + self.p_height]))
+        # built once: the source reads the state, the lit fields and the light switch in place
+        self.absorbed = None
+        if model.light is not None:
+            self.absorbed = model.light.source(StateView(model.product, model.state))
+            self.absorbed_order = 2 * scene.mesh.solid_order + 8
+        self.outline_reference = outline_reference_points(grid)
+        self.outline_points = mesh(self.outline_reference[:, 0], self.outline_reference[:, 1])
+
+    def outline(self) -> np.ndarray:
+        """Current positions (m) of the outline samples (:func:`outline_reference_points` order)."""
+        d = np.asarray(self.model.displacement()(self.outline_points)).reshape(-1, 2)
+        return units.to_si(self.outline_reference + d, "length")
 
     def _vector_at(self, gf, points) -> np.ndarray:
         return np.asarray(gf(points)).reshape(-1, 2)
@@ -122,10 +134,8 @@ class Probes:
             strain = model.stretch_law(temps) - 1.0
             k_s = np.dot(self.area_weights, self.area_x1 * strain) / self.inertia
             out["spontaneous_curvature"] = units.to_si(k_s, "curvature")
-        if model.light is not None:
-            view = StateView(model.product, model.state)
-            order = 2 * model.scene.mesh.solid_order + 8
-            absorbed = ng.Integrate(model.light.source(view), model.mesh, order=order,
+        if self.absorbed is not None:
+            absorbed = ng.Integrate(self.absorbed, model.mesh, order=self.absorbed_order,
                                     definedon=model.mesh.Materials("beam"))
             out["absorbed_power"] = units.to_si(absorbed, "power_per_length")
         min_det = model.mesh_min_det()

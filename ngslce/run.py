@@ -160,7 +160,7 @@ def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, 
                        rejected_steps=record.rejected, wall_time=record.wall_time, **row)
         if solver_.time >= state["next_snapshot"] - 1e-9 * interval:
             results.append("snapshots", units={"time": "s", "outline": "m"},
-                           time=units.to_si(solver_.time, "time"), outline=deformed_outline(model, outline_ref))
+                           time=units.to_si(solver_.time, "time"), outline=probes.outline())
             state["next_snapshot"] += interval * max(1, int((solver_.time - state["next_snapshot"]) / interval) + 1)
         state["steps"] += 1
         if state["steps"] % scene.output.checkpoint_steps == 0:
