@@ -104,6 +104,16 @@ def _unit_direction(direction, dim: int) -> np.ndarray:
     return d / norm
 
 
+def _coordinates(value, name: str, dim: int, rows: str = "m") -> np.ndarray:
+    """``value`` as a finite float array of shape (rows, dim), or a ValueError naming ``name``."""
+    array = np.asarray(value, dtype=float)
+    if array.ndim != 2 or array.shape[1] != dim:
+        raise ValueError(f"{name}: expected shape ({rows}, {dim}), got {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name}: coordinates contain NaN or inf")
+    return array
+
+
 def _check_segments(segments, normals) -> tuple[np.ndarray, np.ndarray]:
     seg = np.asarray(segments, dtype=float)
     if seg.ndim != 3 or seg.shape[1:] != (2, 2):
@@ -303,11 +313,7 @@ def lit_at(source, direction, points, segment_index, *, normals=None, rtol: floa
         if direction is None:
             raise ValueError("direction: required when source is an array of segments")
         vis = lit_segments(source, direction, normals, rtol=rtol)
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] != 2:
-        raise ValueError(f"points: expected shape (m, 2), got {pts.shape}")
-    if not np.all(np.isfinite(pts)):
-        raise ValueError("points: coordinates contain NaN or inf")
+    pts = _coordinates(points, "points", 2)
     idx = np.asarray(segment_index)
     if idx.shape != (len(pts),) or not np.issubdtype(idx.dtype, np.integer):
         raise ValueError(f"segment_index: expected integers of shape ({len(pts)},), "
@@ -335,15 +341,11 @@ def lit_at(source, direction, points, segment_index, *, normals=None, rtol: floa
 
 def polyline_segments(vertices, closed: bool = True) -> np.ndarray:
     """Segments ``(v[i], v[i+1])`` of a polyline, shape (n, 2, 2); closed adds ``(v[-1], v[0])``."""
-    v = np.asarray(vertices, dtype=float)
-    if v.ndim != 2 or v.shape[1] != 2:
-        raise ValueError(f"vertices: expected shape (n, 2), got {v.shape}")
+    v = _coordinates(vertices, "vertices", 2, rows="n")
     need = 3 if closed else 2
     if len(v) < need:
         raise ValueError(f"vertices: too few points ({len(v)}); a {'closed' if closed else 'open'} "
                          f"polyline needs at least {need}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError("vertices: coordinates contain NaN or inf")
     nxt = np.roll(v, -1, axis=0) if closed else v[1:]
     start = v if closed else v[:-1]
     return np.stack([start, nxt], axis=1)

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .rays2d import _unit_direction
+from .rays2d import _coordinates, _unit_direction
 
 _CHUNK_PAIRS = 500_000  # (query, candidate) pairs per vectorised batch: ~60 MB of temporaries
 _CELL_FACTOR = 1.5  # screen cell size over the rms projected triangle size (tuned, see ScreenGrid._bin)
@@ -76,11 +76,7 @@ class TriangleVisibility:
 
 
 def _check_mesh(vertices, triangles) -> tuple[np.ndarray, np.ndarray]:
-    v = np.asarray(vertices, dtype=float)
-    if v.ndim != 2 or v.shape[1] != 3:
-        raise ValueError(f"vertices: expected shape (nv, 3), got {v.shape}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError("vertices: coordinates contain NaN or inf")
+    v = _coordinates(vertices, "vertices", 3, rows="nv")
     t = np.asarray(triangles)
     if t.ndim != 2 or t.shape[1] != 3:
         raise ValueError(f"triangles: expected shape (nt, 3), got {t.shape}")
@@ -326,11 +322,7 @@ def lit_points(vertices, triangles, direction, points, triangle_index, *, rtol: 
         1.0 where the point's triangle faces the light and nothing lies between it and the source.
     """
     v, tri = _check_mesh(vertices, triangles)
-    q = np.asarray(points, dtype=float)
-    if q.ndim != 2 or q.shape[1] != 3:
-        raise ValueError(f"points: expected shape (m, 3), got {q.shape}")
-    if not np.all(np.isfinite(q)):
-        raise ValueError("points: coordinates contain NaN or inf")
+    q = _coordinates(points, "points", 3)
     idx = np.asarray(triangle_index)
     if idx.shape != (len(q),) or not np.issubdtype(idx.dtype, np.integer):
         raise ValueError(f"triangle_index: expected integers of shape ({len(q)},)")
