@@ -253,6 +253,14 @@ class Solver:
                             "umfpack; the one used is recorded)", choices=LINEAR_SOLVERS)
     newton_tolerance: float = parameter(1e-10, "-", "relative residual reduction that ends Newton", gt=0,
                                         lt=1)
+    # 0.05: the Newton error of a step then costs at most 5 % of the step's error budget. Good codes
+    # use 0.03-0.1 (RADAU5: min(0.03, sqrt(rtol)); CVODE: 0.1, in an RMS norm, looser than our max
+    # norm); on the submerged paper scene 0.05 gives 3 iterations per step and a tip 1e-5 (relative)
+    # off the tightly converged one (studies/benchmarks/fsi_step.py).
+    newton_step_fraction: float = parameter(0.05, "-", "transient steps: Newton also ends when its estimated "
+                                            "remaining error is below this fraction of time.tolerance (per "
+                                            "field, as the step-size control weighs it); 0: residual test "
+                                            "only", ge=0, lt=1)
     max_iterations: int = parameter(25, "-", "Newton iterations per solve", ge=1, le=1000)
     reuse_jacobian: bool = parameter(True, "-", "keep a factorisation across iterations and steps")
     threads: int = parameter(2, "-", "NGSolve task-manager threads", ge=1, le=256)
@@ -266,6 +274,15 @@ class Output:
     snapshot_interval: float = parameter(0.01, "s", "physical time between snapshots of the beam", gt=0)
     checkpoint_steps: int = parameter(50, "-", "time steps between checkpoints written to disk", ge=1)
     png: bool = parameter(True, "-", "write a summary plot next to the results file")
+    vtk: bool = parameter(False, "-", "write the deformed mesh and fields (SI) for ParaView as "
+                          "<results stem>_vtk/<stem>.pvd, one .vtu per snapshot (static, modal: one)")
+    vtk_subdivision: int = parameter(1, "-", "VTK: bisections of every element in each direction (the "
+                                     "fields are drawn piecewise linear between the points)", ge=0, le=4)
+
+    def check(self, path, given):
+        if "vtk_subdivision" in given and not self.vtk:
+            raise SceneError(f"{path}.vtk_subdivision", "is used only with vtk = true; set vtk = true or "
+                             "remove it")
 
 
 @dataclass(frozen=True)
