@@ -83,9 +83,13 @@ def fluid_netgen_mesh(width: float, height: float, grid: BeamGrid, h_beam: float
         raise MeshingError(f"Netgen failed to mesh the fluid: {err}") from err
 
 
-def merge_beam_and_fluid(grid: BeamGrid, fluid: NetgenMesh) -> NetgenMesh:
-    """One conforming 2D mesh: beam quads (domain 1) and fluid triangles (domain 2)."""
-    beam_pts = grid.points()
+def merge_beam_and_fluid(grid: BeamGrid, fluid: NetgenMesh, beam_points=None) -> NetgenMesh:
+    """One conforming 2D mesh: beam quads (domain 1) and fluid triangles (domain 2).
+
+    ``beam_points``: positions of the grid's nodes (default: the grid's own, i.e. the undeformed beam;
+    a remesh passes their current positions).
+    """
+    beam_pts = grid.points() if beam_points is None else np.asarray(beam_points, float)
     fluid_pts = np.array([[p[0], p[1]] for p in fluid.Points()])
     tree = cKDTree(beam_pts)
     dist, nearest = tree.query(fluid_pts)
@@ -125,3 +129,55 @@ def tank_netgen_mesh(width: float, height: float, grid: BeamGrid, h_beam: float,
     """The whole scene's mesh (internal units): fluid triangles around the structured beam."""
     fluid = fluid_netgen_mesh(width, height, grid, h_beam, h_max, grading)
     return merge_beam_and_fluid(grid, fluid)
+
+
+def _polygon_area(points: np.ndarray) -> float:
+    x, y = points[:, 0], points[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def fluid_netgen_mesh_around(width: float, height: float, outline: np.ndarray, h_beam: float, h_max: float,
+                             grading: float) -> NetgenMesh:
+    """Netgen triangles of the tank minus a polygonal beam outline, with no nodes added on the outline.
+
+    Used by a remesh: ``outline`` holds the current positions (mm) of the beam's boundary nodes,
+    counter-clockwise (:meth:`BeamGrid.outline` order). Each polygon side stays one mesh edge, so the
+    fluid's interface nodes are exactly the beam's; ``h_beam`` sets the element size next to it.
+    """
+    outline = np.asarray(outline, float)
+    if _polygon_area(outline) <= 0:
+        raise MeshingError("the beam's current outline is not a counter-clockwise polygon (it crosses itself?)")
+    if outline[:, 0].min() <= 0 or outline[:, 0].max() >= width or outline[:, 1].min() <= 0 \
+            or outline[:, 1].max() >= height:
+        raise MeshingError("the beam's current outline leaves the tank")
+    wp = occ.WorkPlane()
+    wp.MoveTo(*outline[0])
+    for point in outline[1:]:
+        wp.LineTo(*point)
+    wp.Close()
+    fluid = occ.Rectangle(width, height).Face() - wp.Face()
+    fluid.faces.name = "fluid"
+    fluid.faces.maxh = h_max
+    tree = cKDTree(outline)
+    tol = 1e-9 * max(width, height)
+    for edge in fluid.edges:
+        start, end = _edge_ends(edge)
+        if tree.query(start)[0] < tol and tree.query(end)[0] < tol:
+            edge.partition = np.array([])  # no nodes inside: the beam's nodes are the polygon's corners
+            edge.maxh = h_beam
+            edge.name = "interface"
+        else:
+            edge.name = "top" if abs(start[1] - height) < tol and abs(end[1] - height) < tol else "wall"
+    try:
+        mesh = occ.OCCGeometry(fluid, dim=2).GenerateMesh(maxh=h_max, grading=grading)
+    except Exception as err:  # netgen raises plain exceptions
+        raise MeshingError(f"Netgen failed to mesh the fluid around the current beam: {err}") from err
+    # Netgen reports a failed face on stdout and returns a partial mesh: check the meshed area
+    pts = np.array([[p[0], p[1]] for p in mesh.Points()])
+    trigs = np.array([[v.nr - 1 for v in el.vertices] for el in mesh.Elements2D()])
+    a, b, c = pts[trigs[:, 0]], pts[trigs[:, 1]], pts[trigs[:, 2]]
+    area = 0.5 * np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])).sum()
+    expected = width * height - _polygon_area(outline)
+    if abs(area - expected) > 1e-8 * width * height:
+        raise MeshingError(f"Netgen meshed {area:.6g} of the fluid's {expected:.6g} mm^2 around the current beam")
+    return mesh

@@ -32,9 +32,8 @@ def evaluate(gf, mesh, points: np.ndarray) -> np.ndarray:
 
 
 def deformed_outline(model, reference_points: np.ndarray) -> np.ndarray:
-    """Current positions (m) of the outline's reference points."""
-    d = evaluate(model.displacement(), model.mesh, reference_points)
-    return units.to_si(reference_points + d, "length")
+    """Current positions (m) of the outline's material (reference) points."""
+    return units.to_si(model.current_positions(reference_points), "length")
 
 
 def tip_displacement_si(model) -> np.ndarray:
@@ -59,7 +58,8 @@ class Probes:
 
     def __init__(self, model, n_along: int = 40, n_across: int = 12):
         self.model = model
-        scene, grid, mesh = model.scene, model.grid, model.mesh
+        scene, grid = model.scene, model.grid
+        locate = model.frame.locate  # material points -> mesh points (changes with a remesh)
         x0, y0 = grid.origin
         length, half = grid.length, grid.thickness / 2
         mm = lambda v: units.to_internal(v, "length")  # noqa: E731
@@ -87,45 +87,39 @@ class Probes:
         # element, where the beam's T is not defined: sample just inside the beam (1e-3 H changes T by
         # ~1e-6 K: the face gradient is h (T - T_env) / k_perp)
         inset = 1e-3 * grid.thickness if scene.fluid is not None else 0.0
-        self.front_points = mesh(np.full(n_along, x0 - half + inset), ys)
-        self.back_points = mesh(np.full(n_along, x0 + half - inset), ys)
+        self.front_points = locate(np.column_stack([np.full(n_along, x0 - half + inset), ys]))
+        self.back_points = locate(np.column_stack([np.full(n_along, x0 + half - inset), ys]))
         r, v = np.polynomial.legendre.leggauss(n_across)
         x1 = r * half
         gx, gy = np.meshgrid(x1, ys)
-        self.area_points = mesh(x0 + gx.ravel(), gy.ravel())
+        self.area_points = locate(np.column_stack([x0 + gx.ravel(), gy.ravel()]))
         self.area_weights = (np.outer(self.weights_along, v * half)).ravel()  # int dX1, averaged along
         self.area_x1 = gx.ravel()
         self.inertia = (2 * half) ** 3 / 12
-        self.tip_point = mesh(np.array([x0]), np.array([y0 + length]))
+        self.tip_material = model.frame.sample([[x0, y0 + length]])
         self.p_height = mm(dg.point_p)
-        self.p_point = mesh(np.array([x0]), np.array([y0 + self.p_height]))
+        self.p_material = model.frame.sample([[x0, y0 + self.p_height]])
         # built once: the source reads the state, the lit fields and the light switch in place
         self.absorbed = None
         if model.light is not None:
-            self.absorbed = model.light.source(StateView(model.product, model.state))
+            # Q is per material volume: dX = det A dx on the computational mesh (1 until a remesh)
+            self.absorbed = model.frame.volume * model.light.source(StateView(model.product, model.state))
             self.absorbed_order = 2 * scene.mesh.solid_order + 8
         self.outline_reference = outline_reference_points(grid)
-        self.outline_points = mesh(self.outline_reference[:, 0], self.outline_reference[:, 1])
+        self.outline_sample = model.frame.sample(self.outline_reference)
 
     def outline(self) -> np.ndarray:
         """Current positions (m) of the outline samples (:func:`outline_reference_points` order)."""
-        d = np.asarray(self.model.displacement()(self.outline_points)).reshape(-1, 2)
-        return units.to_si(self.outline_reference + d, "length")
-
-    def _vector_at(self, gf, points) -> np.ndarray:
-        return np.asarray(gf(points)).reshape(-1, 2)
+        return units.to_si(self.model.current_positions(self.outline_sample), "length")
 
     def record(self) -> dict[str, np.ndarray | float]:
         """The quantities at the current state (SI units)."""
         model = self.model
-        d = model.displacement()
-        x0, y0 = model.grid.origin
         out = {}
-        tip = self._vector_at(d, self.tip_point)[0]
-        out["tip_displacement"] = units.to_si(tip, "length")
-        out["tip_position"] = units.to_si(np.array([x0, y0 + model.grid.length]) + tip, "length")
-        p = self._vector_at(d, self.p_point)[0]
-        out["point_p_position"] = units.to_si(np.array([x0, y0 + self.p_height]) + p, "length")
+        tip = model.current_positions(self.tip_material)[0]
+        out["tip_displacement"] = units.to_si(tip - self.tip_material.material[0], "length")
+        out["tip_position"] = units.to_si(tip, "length")
+        out["point_p_position"] = units.to_si(model.current_positions(self.p_material)[0], "length")
         if "T" in model.product.index:
             T = model.product.component(model.state, "T")
             out["front_temperature"] = float(np.dot(self.weights_along, np.ravel(T(self.front_points))))

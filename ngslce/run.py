@@ -16,6 +16,7 @@ import numpy as np
 import ngsolve as ng
 
 from . import units
+from .geometry import MeshingError
 from .diagnostics import Probes, deformed_outline, evaluate, outline_reference_points, tip_displacement_si
 from .io import ResultsFile, read_checkpoint
 from .modal import euler_bernoulli_frequencies, modal_analysis
@@ -23,6 +24,7 @@ from .newton import NewtonFailure
 from .simulation import Model
 from .statics import solve_static
 from .transient import StepSizeUnderflow, TransientSolver
+from .vtk import writer_for
 
 log = logging.getLogger(__name__)
 
@@ -43,17 +45,22 @@ def _record_static(results: ResultsFile, model, outline_ref, progress: bool):
     bar = _progress(1.0, "load", progress)
 
     def observer(load, result):
+        current = result.model  # a new model after a remesh of the water
         results.append("static", units={"tip_displacement": "m", "outline": "m"}, load=load,
-                       tip_displacement=tip_displacement_si(model),
+                       tip_displacement=tip_displacement_si(current),
                        newton_iterations=result.iterations[-1],
-                       outline=deformed_outline(model, outline_ref))
+                       outline=deformed_outline(current, outline_ref))
         bar.update(load - bar.n)
 
     try:
         result = solve_static(model, observer)
     finally:
         bar.close()
-    results.set_attrs("static", factorizations=result.factorizations, wall_time_s=result.wall_time)
+    results.set_attrs("static", factorizations=result.factorizations, wall_time_s=result.wall_time,
+                      remeshes=len(result.remeshes))
+    for load, before, after, dofs, seconds in result.remeshes:
+        results.append("remeshes", units={"min_det_before": "-", "min_det_after": "-", "seconds": "s"},
+                       load=load, min_det_before=before, min_det_after=after, dofs=dofs, seconds=seconds)
     if model.actuation is not None:
         tip = np.array(model.actuation.exact_tip(model.grid.length))
         results.set("static", "exact_arc_tip_displacement", units.to_si(tip, "length"), "m")
@@ -107,14 +114,18 @@ def _run_scene(scene, output: Path, progress: bool, restart_from) -> Path:
     kind = scene.analysis.kind
     try:
         if kind == "static":
-            _record_static(results, model, outline_ref, progress)
+            model = _record_static(results, model, outline_ref, progress).model
         elif kind == "modal":
             if scene.actuation is not None:  # vibration about the bent shape
-                _record_static(results, model, outline_ref, progress)
+                model = _record_static(results, model, outline_ref, progress).model
             _record_modal(results, model, outline_ref)
         else:
-            _record_transient(results, model, outline_ref, progress, restart)
-    except (NewtonFailure, StepSizeUnderflow) as err:
+            # a restart into its own results file continues that file's VTK series
+            same_file = restart is not None and Path(restart_from).resolve() == output.resolve()
+            _record_transient(results, model, outline_ref, progress, restart, vtk_resume=same_file)
+        if kind != "transient":
+            _write_vtk_once(results, model)
+    except (NewtonFailure, StepSizeUnderflow, MeshingError) as err:
         results.finish("failed", str(err))
         raise RunFailed(f"{scene.name}: {err}; the last converged state is in {output}") from err
     except KeyboardInterrupt:
@@ -132,7 +143,17 @@ TIMESERIES_UNITS = {"time": "s", "dt": "s", "tip_displacement": "m", "tip_positi
                     "mesh_min_det": "-"}
 
 
-def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, restart) -> None:
+def _write_vtk_once(results: ResultsFile, model) -> None:
+    """Static and modal runs: the final state as a one-file VTK series at time 0 (if [output] vtk)."""
+    vtk = writer_for(model, results.path)
+    if vtk is not None:
+        results.set_attrs("vtk", **vtk.attrs(results.path))
+        vtk.write(0.0)
+        vtk.close()
+
+
+def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, restart,
+                      vtk_resume: bool = False) -> None:
     scene = model.scene
     solver = TransientSolver(model)
     probes = Probes(model)
@@ -142,6 +163,14 @@ def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, 
         solver.initialize()
     else:
         solver.restore(restart["checkpoint"])
+    if restart is not None and not vtk_resume and scene.output.vtk:
+        log.warning("restart into another results file: its VTK series starts at t = %g s",
+                    units.to_si(solver.time, "time"))
+    # the dry second-order scheme keeps the velocity beside the state, in the rates of the last step
+    vtk = writer_for(model, results.path, rate=solver.view.prev_rate,
+                     resume_at=units.to_si(solver.time, "time") if vtk_resume else None)
+    if vtk is not None:
+        results.set_attrs("vtk", **vtk.attrs(results.path))
     state = {"next_snapshot": solver.time, "steps": 0}
     bar = _progress(units.to_si(end, "time"), "time (s)", progress)
     bar.update(units.to_si(solver.time, "time"))
@@ -161,6 +190,8 @@ def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, 
         if solver_.time >= state["next_snapshot"] - 1e-9 * interval:
             results.append("snapshots", units={"time": "s", "outline": "m"},
                            time=units.to_si(solver_.time, "time"), outline=probes.outline())
+            if vtk is not None:
+                vtk.write(units.to_si(solver_.time, "time"))
             state["next_snapshot"] += interval * max(1, int((solver_.time - state["next_snapshot"]) / interval) + 1)
         state["steps"] += 1
         if state["steps"] % scene.output.checkpoint_steps == 0:
@@ -174,6 +205,8 @@ def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, 
         solver.advance_to(end, observer)
     finally:
         bar.close()
+        if vtk is not None:
+            vtk.close()
         write_checkpoint()
         newton = solver.newton.total
         results.set_attrs("timeseries", steps=len(solver.stats.steps), rejected=solver.stats.rejected,

@@ -23,6 +23,7 @@ import ngsolve as ng
 
 from . import units
 from .fields import FieldView, build_space
+from .frame import MaterialFrame, MaterialSample
 from .geometry import build_mesh
 from .linalg import resolve_solver
 from .materials import make_stretch_law
@@ -55,23 +56,31 @@ class Model:
         The current solution on the product space.
     """
 
-    def __init__(self, scene):
+    def __init__(self, scene, remeshed=None):
         self.scene = scene
         self.solver_name = resolve_solver(scene.solver.linear)
         self.scheme = scene.time.resolved_scheme(scene.fluid is not None)
         t0 = time.perf_counter()
-        self.mesh, self.grid = build_mesh(scene)
+        if remeshed is None:
+            self.mesh, self.grid = build_mesh(scene)
+            self.frame = MaterialFrame(self.mesh, self.grid)
+        else:  # a new computational mesh around the current beam (ngslce.remesh)
+            self.mesh, self.grid, self.frame = remeshed.mesh, remeshed.grid, remeshed.frame
+        #: how many times the fluid has been meshed anew, and the meshing record (ngslce.remesh)
+        self.remesh_count = 0 if remeshed is None else remeshed.count
+        self.mesh_arrays = None if remeshed is None else remeshed.arrays
         self.time_meshing = time.perf_counter() - t0
+        frame = None if self.frame.identity else self.frame
         self.physics = {}
-        self.actuation = PrescribedStretch(scene) if scene.actuation is not None else None
+        self.actuation = PrescribedStretch(scene, frame) if scene.actuation is not None else None
         self.stretch_law = make_stretch_law(scene.solid.stretch_law)
         self.light = None
         if scene.light is not None:
-            self.light = Light(scene, self.grid.origin, self.grid.length)
-        self.physics["solid"] = Elasticity.from_scene(scene, self._stretch)
+            self.light = Light(scene, self.grid.origin, self.grid.length, frame)
+        self.physics["solid"] = Elasticity.from_scene(scene, self._stretch, frame)
         if scene.heat is not None:
             source = self.light.source if self.light is not None else None
-            self.physics["heat"] = Heat(scene, source)
+            self.physics["heat"] = Heat(scene, source, frame)
         self.mesh_motion = None
         if scene.fluid is not None:
             fluid = Fluid.from_scene(scene)
@@ -182,10 +191,16 @@ class Model:
         return (x0, y0 + self.grid.length)
 
     def tip_displacement(self) -> tuple[float, float]:
-        """Displacement (mm) of the centre of the tip."""
-        x, y = self.tip()
-        value = self.displacement()(self.mesh(x, y))
-        return (float(value[0]), float(value[1]))
+        """Displacement (mm) of the centre of the tip from its material position."""
+        tip = self.tip()
+        x = self.current_positions([tip])[0]
+        return (float(x[0] - tip[0]), float(x[1] - tip[1]))
+
+    def current_positions(self, material_points):
+        """Current positions (mm) of material points of the beam, shape (n, 2); ``material_points`` may
+        be a :class:`~ngslce.frame.MaterialSample` (located once) or an array."""
+        sample = material_points if isinstance(material_points, MaterialSample) else self.frame.sample(material_points)
+        return sample.current(self.displacement())
 
     def summary(self) -> dict:
         """Sizes and settings for the results file (SI where physical)."""

@@ -33,6 +33,10 @@ class StaticResult:
     iterations: list[int] = field(default_factory=list)
     factorizations: int = 0
     wall_time: float = 0.0
+    #: the model at the end: a new one after each remesh of the water (ngslce.remesh)
+    model: object = None
+    #: (load, min det before, min det after, dofs, seconds) of each remesh
+    remeshes: list[tuple] = field(default_factory=list)
 
 
 def _apply_load(model, load: float) -> None:
@@ -53,14 +57,28 @@ def _full_load_residual(model, newton) -> float:
     return norm
 
 
-def solve_static(model, observer=None) -> StaticResult:
-    """Bring ``model.state`` to equilibrium at full load; ``observer(load, result)`` after each step."""
+def _newton(model):
     scene = model.scene
-    view = FieldView(model.product)
-    form = model.residual_form(view)
-    newton = NewtonSolver(form, model.product, model.solver_name, scene.solver.newton_tolerance,
-                          scene.solver.max_iterations, reuse_jacobian=False)
-    result = StaticResult()
+    return NewtonSolver(model.residual_form(FieldView(model.product)), model.product, model.solver_name,
+                        scene.solver.newton_tolerance, scene.solver.max_iterations, reuse_jacobian=False)
+
+
+def remesh_threshold(model) -> float:
+    """min det of the ALE map below which the water is meshed anew (0: never; no fluid: never)."""
+    if model.mesh_motion is None:
+        return 0.0
+    return model.scene.mesh_motion.remesh_min_det
+
+
+def solve_static(model, observer=None) -> StaticResult:
+    """Bring ``model.state`` to equilibrium at full load; ``observer(load, result)`` after each step.
+
+    With a fluid, a load step whose mesh quality falls below ``mesh_motion.remesh_min_det`` is followed
+    by a remesh (:mod:`ngslce.remesh`); the model at the end is ``result.model``.
+    """
+    scene = model.scene
+    newton = _newton(model)
+    result = StaticResult(model=model)
     t0 = time.perf_counter()
     saved = model.state.vec.CreateVector()
     load, increment = 0.0, 1.0 / scene.analysis.load_steps
@@ -86,6 +104,20 @@ def solve_static(model, observer=None) -> StaticResult:
         result.iterations.append(stats.iterations)
         if stats.iterations <= 4:
             increment *= 2
+        threshold = remesh_threshold(model)
+        if threshold > 0 and model.mesh_min_det() < threshold:
+            from .remesh import remesh_model
+
+            before = model.mesh_min_det()
+            factorizations = newton.total.factorizations
+            model, _, seconds = remesh_model(model)
+            _apply_load(model, load)
+            newton = _newton(model)
+            newton.total.factorizations += factorizations
+            saved = model.state.vec.CreateVector()
+            result.model = model
+            result.remeshes.append((load, before, model.mesh_min_det(), model.product.space.ndof, seconds))
+            log.info("load %.4f: remeshed (min det %.3f -> %.3f)", load, before, model.mesh_min_det())
         if observer is not None:
             observer(load, result)
     # self-shadowing depends on the converged shape: iterate shadow and equilibrium to a fixed point

@@ -43,7 +43,7 @@ class ShadowCaster:
         self.direction = np.asarray(direction if direction is not None else model.light.direction, float)
         grid, mesh = model.grid, model.mesh
         self.reference = outline_reference_points(grid, per_edge)
-        self.points = mesh(self.reference[:, 0], self.reference[:, 1])
+        self.sample = model.frame.sample(self.reference)  # material points, located on the mesh
         n1, n2 = len(grid.x1) - 1, len(grid.x2) - 1
         # outline order (diagnostics.outline_reference_points): clamp (n1), back (n2), tip (n1), front (n2)
         counts = {"clamp": n1, "back": n2, "tip": n1, "front": n2}
@@ -55,21 +55,19 @@ class ShadowCaster:
         self.fields = {face: ng.GridFunction(self.space) for face in FACE_BOUNDARIES}
         for gf in self.fields.values():
             gf.vec[:] = 1.0
-        # element -> dof of the L2 space, for the beam's grid elements (row j, column i)
+        # element -> dof of the L2 space, for the beam's grid elements (row j, column i): the mesh's
+        # first elements are the grid's quads in BeamGrid.quads() order, before and after a remesh
         self.dofs = np.empty((n2, n1), dtype=np.int64)
-        for el in mesh.Elements(ng.VOL):
+        for k in range(n1 * n2):
+            el = mesh[ng.ElementId(ng.VOL, k)]
             if el.mat != "beam":
-                continue
-            center = np.mean([mesh[v].point for v in el.vertices], axis=0)
-            i = np.searchsorted(grid.x1 + grid.origin[0], center[0]) - 1
-            j = np.searchsorted(grid.x2 + grid.origin[1], center[1]) - 1
-            self.dofs[j, i] = self.space.GetDofNrs(el)[0]
+                raise ValueError(f"mesh element {k} is in {el.mat!r}: the beam's quads must come first")
+            self.dofs[k // n1, k % n1] = self.space.GetDofNrs(el)[0]
         self.facets = {face: np.ones(counts[face]) for face in FACE_BOUNDARIES}
 
     def current_outline(self) -> np.ndarray:
         """Current positions (mm) of the outline samples, counter-clockwise."""
-        d = np.asarray(self.model.displacement()(self.points)).reshape(-1, 2)
-        return self.reference + d
+        return self.sample.current(self.model.displacement())
 
     def update(self) -> float:
         """Recompute the facets' lit fractions from the current state; returns the largest change."""

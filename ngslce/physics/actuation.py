@@ -28,8 +28,9 @@ from .. import units
 class PrescribedStretch:
     """lambda_par(X1) of an [actuation] table, scaled by a load factor in [0, 1]."""
 
-    def __init__(self, scene):
+    def __init__(self, scene, frame=None):
         act = scene.actuation
+        self.frame = frame  # after a remesh X1 is a field of the material frame (ngslce.frame)
         self.kind = act.kind
         self.curvature = units.to_internal(act.curvature, "curvature")
         self.origin = (units.to_internal(scene.geometry.clamp_x, "length"),
@@ -37,7 +38,9 @@ class PrescribedStretch:
         self.load = ng.Parameter(1.0)
 
     def across(self):
-        """X1 = x - clamp_x (internal units)."""
+        """X1 = x - clamp_x (internal units, material)."""
+        if self.frame is not None and not self.frame.identity:
+            return self.frame.X[0] - self.origin[0]
         return ng.x - self.origin[0]
 
     def __call__(self, view=None):

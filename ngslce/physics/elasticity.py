@@ -77,6 +77,9 @@ class Elasticity:
         Name of the velocity field shared with a fluid (monolithic FSI); None for the dry form.
     scale : float
         Characteristic displacement (mm) for step-size control.
+    frame : ngslce.frame.MaterialFrame, optional
+        Where the material points sit on the computational mesh after a remesh (None: the mesh is
+        the material configuration); F, the test gradients and dX are pulled over with it.
     """
 
     displacement = "d"
@@ -85,7 +88,7 @@ class Elasticity:
     def __init__(self, model: str, shear_modulus: float, density: float, order: int, *,
                  lame_lambda: float | None = None, stretch=None, gravity: float = 0.0,
                  fluid_density: float = 0.0, region: str = "beam", clamp: str = "clamp",
-                 velocity: str | None = None, scale: float = 1.0):
+                 velocity: str | None = None, scale: float = 1.0, frame=None):
         if model not in MODELS:
             raise ValueError(f"solid model: unknown model {model!r}; choose one of {', '.join(MODELS)}")
         if not (shear_modulus > 0 and density > 0):
@@ -102,13 +105,14 @@ class Elasticity:
         self.lame_lambda = None if lame_lambda is None else float(lame_lambda)
         self.order, self.region, self.clamp = int(order), region, clamp
         self.velocity, self.scale = velocity, float(scale)
+        self.frame = frame
         self.stretch = stretch if stretch is not None else (lambda view: ng.CoefficientFunction(1.0))
         self.director = ng.CoefficientFunction((0, 1))
         self.load = ng.Parameter(1.0)  # scales the body force during static load stepping
         self.body_force = self.load * ng.CoefficientFunction((0, -(self.density - fluid_density) * gravity))
 
     @classmethod
-    def from_scene(cls, scene, stretch) -> "Elasticity":
+    def from_scene(cls, scene, stretch, frame=None) -> "Elasticity":
         """The scene's beam (SI values converted by :mod:`ngslce.units`); FSI form when it has a fluid."""
         solid = scene.solid
         youngs = units.to_internal(solid.youngs_modulus, "stress")
@@ -122,7 +126,7 @@ class Elasticity:
         return cls(solid.model, mu, units.to_internal(solid.density, "density"), scene.mesh.solid_order,
                    lame_lambda=lam, stretch=stretch, gravity=g, fluid_density=rho_f,
                    velocity=None if scene.fluid is None else "v",
-                   scale=units.to_internal(scene.geometry.beam_thickness, "length"))
+                   scale=units.to_internal(scene.geometry.beam_thickness, "length"), frame=frame)
 
     @property
     def incompressible(self) -> bool:
@@ -141,9 +145,21 @@ class Elasticity:
                                      self.shear_modulus))
         return reqs
 
+    def _material_gradient(self, grad):
+        """grad_X of a field (a test function) from its computational gradient."""
+        return grad if self.frame is None else self.frame.gradient(grad)
+
+    def _deformation_gradient(self, grad_d):
+        """F with respect to the material configuration, from the computational grad d."""
+        return ng.Id(2) + grad_d if self.frame is None else self.frame.deformation_gradient(grad_d)
+
+    def _dx(self, **kwargs):
+        """The material volume element dX on the beam, and its density dX/dx_r."""
+        return ng.dx(self.region, **kwargs), (1.0 if self.frame is None else self.frame.volume)
+
     def first_piola(self, view: FieldView):
-        """S at the evaluation level (eq. 7)."""
-        F = ng.Id(2) + view.gradient(self.displacement)
+        """S at the evaluation level (eq. 7), with respect to the material configuration."""
+        F = self._deformation_gradient(view.gradient(self.displacement))
         if self.incompressible:
             return lce_first_piola(F, self.stretch(view), self.director, self.shear_modulus,
                                    view.value(self.pressure))
@@ -151,22 +167,24 @@ class Elasticity:
 
     def residual(self, view: FieldView):
         """The weak residual of the beam's momentum balance, kinematics (FSI) and constraint."""
-        dx = ng.dx(self.region, bonus_intorder=1)
+        dx, volume = self._dx(bonus_intorder=1)
         if self.velocity is None:
             w, inertia = view.test(self.displacement), view.acceleration(self.displacement)
         else:
             w, inertia = view.test(self.velocity), view.velocity(self.velocity)
-        form = (self.density * inertia * w + ng.InnerProduct(self.first_piola(view), ng.Grad(w))
-                - self.body_force * w) * dx
+        grad_w = self._material_gradient(ng.Grad(w))
+        form = volume * (self.density * inertia * w + ng.InnerProduct(self.first_piola(view), grad_w)
+                         - self.body_force * w) * dx
         if self.velocity is not None:
             # kinematics d_t = v at the evaluation level (the static view has d_t = 0, hence v = 0)
-            form += (view.velocity(self.displacement) - view.value(self.velocity)) \
+            form += volume * (view.velocity(self.displacement) - view.value(self.velocity)) \
                 * view.test(self.displacement) * dx
         if self.incompressible:
-            F_new = ng.Id(2) + view.new_gradient(self.displacement)
-            form += -(ng.Det(F_new) - 1) * view.test(self.pressure) * dx
+            F_new = self._deformation_gradient(view.new_gradient(self.displacement))
+            form += -volume * (ng.Det(F_new) - 1) * view.test(self.pressure) * dx
         return form
 
     def mass(self, view: FieldView):
         """The displacement mass form (for modal analysis): int rho u . w."""
-        return self.density * view.trial(self.displacement) * view.test(self.displacement) * ng.dx(self.region)
+        dx, volume = self._dx()
+        return volume * self.density * view.trial(self.displacement) * view.test(self.displacement) * dx

@@ -44,11 +44,15 @@ class Heat:
     source : callable or None
         ``source(view) -> CoefficientFunction``: the absorbed light power Q per reference volume
         (internal units W/mm^3), or None without light.
+    frame : ngslce.frame.MaterialFrame, optional
+        The material frame after a remesh (None: the mesh is the material configuration). The volume
+        terms are pulled over with it; the convective term is written with the current length element
+        and needs no change (see :mod:`ngslce.frame`).
     """
 
     temperature = "T"
 
-    def __init__(self, scene, source=None):
+    def __init__(self, scene, source=None, frame=None):
         heat = scene.heat
         self.order = scene.mesh.heat_order or scene.mesh.solid_order
         self.capacity = units.to_internal(scene.solid.density * heat.specific_heat, "volumetric_heat_capacity")
@@ -59,6 +63,7 @@ class Heat:
         self.t_env = heat.environment_temperature
         self.t_initial = heat.initial_temperature
         self.source = source
+        self.frame = frame
 
     def requests(self) -> list[FieldRequest]:
         """T: first order in time, on the beam, no Dirichlet data (eq. 11: flux conditions only)."""
@@ -68,11 +73,15 @@ class Heat:
         """Weak residual of the heat balance at the evaluation level."""
         T, theta = view.value(self.temperature), view.test(self.temperature)
         dx = ng.dx("beam")
-        form = (self.capacity * view.velocity(self.temperature) * theta
-                + self.conductivity * view.gradient(self.temperature) * ng.Grad(theta)) * dx
+        grad_T, grad_theta, volume = view.gradient(self.temperature), ng.Grad(theta), 1.0
+        if self.frame is not None and not self.frame.identity:
+            grad_T, grad_theta = self.frame.gradient(grad_T), self.frame.gradient(grad_theta)
+            volume = self.frame.volume
+        form = volume * (self.capacity * view.velocity(self.temperature) * theta
+                         + self.conductivity * grad_T * grad_theta) * dx
         if self.source is not None:
             # Q decays over d_r = 5 um, a fraction of an element: integrate it with a higher rule
-            form += -self.source(view) * theta * ng.dx("beam", bonus_intorder=8)
+            form += -volume * self.source(view) * theta * ng.dx("beam", bonus_intorder=8)
         if self.h > 0:
             stretch = 1.0
             if "d" in view:

@@ -51,7 +51,7 @@ class Light:
         1 while the light is on, 0 before ``switch_on_time``.
     """
 
-    def __init__(self, scene, origin, length):
+    def __init__(self, scene, origin, length, frame=None):
         light = scene.light
         self.peak = units.to_internal(light.peak_intensity, "intensity")
         self.center = units.to_internal(light.center_height, "length")
@@ -63,7 +63,11 @@ class Light:
         self.faces = FACES if light.entry == "lit-faces" else ("front",)
         self.origin = origin
         half = units.to_internal(scene.geometry.beam_thickness, "length") / 2
-        x1, x2 = ng.x - origin[0], ng.y - origin[1]
+        # depths and face normals are material (the light enters along the reference normal, eq. 8);
+        # after a remesh the material coordinates are a field of the frame (ngslce.frame)
+        self.frame = frame
+        X = (ng.x, ng.y) if frame is None or frame.identity else (frame.X[0], frame.X[1])
+        x1, x2 = X[0] - origin[0], X[1] - origin[1]
         self.normals = {"front": (-1.0, 0.0), "back": (1.0, 0.0), "tip": (0.0, 1.0)}
         self.depths = {"front": x1 + half, "back": half - x1, "tip": length - x2}
         self.lit = {face: ng.CoefficientFunction(1.0) for face in FACES}
@@ -84,7 +88,9 @@ class Light:
         X = ng.CoefficientFunction((ng.x, ng.y))
         if "d" not in view:
             return X, ng.Id(2)
-        return X + view.value("d"), ng.Id(2) + view.gradient("d")
+        grad = view.gradient("d")
+        F = ng.Id(2) + grad if self.frame is None else self.frame.deformation_gradient(grad)  # from material
+        return X + view.value("d"), F
 
     def flux_through(self, face: str, F):
         """max(0, -n_l . cof(F) N): projected current face length per reference length (unlit -> 0)."""
@@ -94,7 +100,7 @@ class Light:
         return ng.IfPos(facing, facing, 0.0)
 
     def source(self, view: FieldView):
-        """Absorbed power Q per reference volume (internal units W/mm^3), eq. (14)."""
+        """Absorbed power Q per material volume (internal units W/mm^3), eq. (14)."""
         position, F = self._geometry(view)
         intensity = self.on * self.profile(position)
         total = 0

@@ -1,0 +1,187 @@
+"""Meshing the water anew around the current beam, and carrying the state over (issue 5, item 3).
+
+When the ALE map degrades (min det of I + grad d over the fluid below ``mesh_motion.remesh_min_det``),
+the simulation takes the beam's grid nodes to their current positions, meshes the tank minus the current
+beam polygon with Netgen (:func:`ngslce.geometry.tank.fluid_netgen_mesh_around`) and merges the two as
+at the start. The new computational reference is the current configuration: d restarts from zero in the
+water, and the beam's material configuration is carried by a :class:`~ngslce.frame.MaterialFrame`.
+
+State transfer, field by field:
+
+* **beam** (d, v, p, T, every dof of the beam's elements, interface dofs included) — *exact*: the beam
+  keeps its connectivity and node numbering, every beam element is straight-sided in both meshes and
+  its fields are the same polynomials of the element's local coordinates, so the dofs are copied
+  element by element. The displacement is then re-based on the new reference, d_new = d_old + x_old -
+  x_new, whose bilinear part is the vertex values: the vertex dofs of d become 0 and the high-order dofs
+  keep the curvature of the current beam.
+* **water** (v, its rate, the mesh velocity, pf) — interpolated from the old fields at the current
+  positions: NGSolve's point location ignores ``SetDeformation``, so the old mesh is copied with its
+  vertices moved to their current positions (straight-sided; the curvature of the old elements is not
+  represented, an O(h^2 |grad^2 d|) shift of the sample points) and ``GridFunction.Set`` projects from it.
+
+Every remesh is recorded by the caller (time, quality before and after, sizes) in the results.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import ngsolve as ng
+from netgen.meshing import FaceDescriptor
+from netgen.meshing import Mesh as NetgenMesh
+
+from . import units
+from .fields import build_space
+from .frame import MaterialFrame
+from .geometry.tank import fluid_netgen_mesh_around, merge_beam_and_fluid
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Remeshed:
+    """What :class:`~ngslce.simulation.Model` needs to build itself on a new mesh."""
+
+    mesh: ng.Mesh
+    grid: object
+    frame: MaterialFrame
+    count: int
+    arrays: dict
+
+
+def vertex_displacements(model) -> np.ndarray:
+    """d at every mesh vertex (mm), shape (nv, 2): the H1 vertex dofs are the nodal values."""
+    d = model.displacement()
+    out = np.empty((model.mesh.nv, 2))
+    for c in range(2):
+        comp = d.components[c]
+        dofs = [comp.space.GetDofNrs(ng.NodeId(ng.VERTEX, i))[0] for i in range(model.mesh.nv)]
+        out[:, c] = comp.vec.FV().NumPy()[dofs]
+    return out
+
+
+def vertex_positions(mesh) -> np.ndarray:
+    """Reference coordinates (mm) of the mesh's vertices, shape (nv, 2)."""
+    return np.array([mesh[ng.NodeId(ng.VERTEX, i)].point for i in range(mesh.nv)])
+
+
+def mesh_arrays(ngmesh: NetgenMesh) -> dict:
+    """Points, volume elements (by material) and boundary segments (by name) of a 2D Netgen mesh."""
+    points = np.array([[p[0], p[1]] for p in ngmesh.Points()])
+    volumes: dict[str, list] = {}
+    for el in ngmesh.Elements2D():
+        material = ngmesh.GetMaterial(el.index)
+        if volumes and material in volumes and material != list(volumes)[-1]:
+            raise ValueError("mesh_arrays: the elements of each material must be contiguous (beam first)")
+        volumes.setdefault(material, []).append([v.nr - 1 for v in el.vertices])
+    segments: dict[str, list] = {}
+    for seg in ngmesh.Elements1D():
+        segments.setdefault(ngmesh.GetBCName(seg.index - 1), []).append([v.nr - 1 for v in seg.vertices])
+    return {"points": points, "volumes": {k: np.array(v) for k, v in volumes.items()},
+            "segments": {k: np.array(v) for k, v in segments.items()}}
+
+
+def mesh_from_arrays(arrays: dict, points=None) -> NetgenMesh:
+    """The 2D Netgen mesh of :func:`mesh_arrays` (optionally with its points moved): same numbering."""
+    pts = arrays["points"] if points is None else np.asarray(points, float)
+    ngmesh = NetgenMesh(dim=2)
+    ngmesh.AddPoints(np.column_stack([pts, np.zeros(len(pts))]))
+    for index, (material, elements) in enumerate(arrays["volumes"].items(), start=1):
+        ngmesh.Add(FaceDescriptor(surfnr=index, domin=index, bc=index))
+        ngmesh.SetMaterial(index, material)
+        ngmesh.AddElements(dim=2, index=index, data=np.asarray(elements, dtype=np.int32), base=0)
+    for index, (name, segs) in enumerate(arrays["segments"].items(), start=1):
+        ngmesh.SetBCName(index - 1, name)
+        ngmesh.AddElements(dim=1, index=index, data=np.asarray(segs, dtype=np.int32), base=0)
+    return ngmesh
+
+
+def new_mesh_around_current_beam(model) -> Remeshed:
+    """The beam's grid at its current node positions, merged with a new fluid mesh (internal units)."""
+    scene, grid = model.scene, model.grid
+    current = model.frame.node_positions + vertex_displacements(model)[: len(grid.points())]
+    mm = lambda v: units.to_internal(v, "length")  # noqa: E731
+    g, m = scene.geometry, scene.mesh
+    fluid = fluid_netgen_mesh_around(mm(g.tank_width), mm(g.tank_height), current[grid.outline()],
+                                     mm(m.fluid_h_beam), mm(m.fluid_h_max), m.fluid_grading)
+    merged = merge_beam_and_fluid(grid, fluid, beam_points=current)
+    mesh = ng.Mesh(merged)
+    return Remeshed(mesh, grid, MaterialFrame(mesh, grid, current), model.remesh_count + 1, mesh_arrays(merged))
+
+
+class StateTransfer:
+    """Carries vectors of an old model's product space over to a remeshed model's (see module doc)."""
+
+    def __init__(self, old, new):
+        if old.scene.solid.clamp == "exact-arc":
+            raise ValueError("remeshing: solid.clamp = 'exact-arc' prescribes the arc on the material "
+                             "clamp and is not supported across a remesh; use the physical clamp")
+        self.old, self.new = old, new
+        n_beam = (len(old.grid.x1) - 1) * (len(old.grid.x2) - 1)
+        self.old_idx, self.new_idx = [], []
+        for name, req in new.product.requests.items():
+            if "beam" not in req.regions:
+                continue
+            o_space = old.product.space.components[old.product.index[name]]
+            n_space = new.product.space.components[new.product.index[name]]
+            o_off, n_off = old.product.dof_range(name).start, new.product.dof_range(name).start
+            for k in range(n_beam):
+                o = o_space.GetDofNrs(ng.ElementId(ng.VOL, k))
+                n = n_space.GetDofNrs(ng.ElementId(ng.VOL, k))
+                if len(o) != len(n):
+                    raise RuntimeError(f"remeshing: beam element {k} has {len(o)} dofs of {name} before and "
+                                       f"{len(n)} after")
+                self.old_idx.extend(o_off + i for i in o)
+                self.new_idx.extend(n_off + i for i in n)
+        self.old_idx, self.new_idx = np.array(self.old_idx), np.array(self.new_idx)
+        # the displacement's vertex dofs on the beam's nodes (re-based to 0 on the new reference)
+        d = new.product.space.components[new.product.index["d"]]
+        start = new.product.dof_range("d").start
+        self.beam_vertex_d = np.array([start + i for v in range(len(old.grid.points()))
+                                       for i in d.GetDofNrs(ng.NodeId(ng.VERTEX, v))])
+        # the old mesh with its vertices at their current positions, and the old space on it
+        moved = vertex_positions(old.mesh) + vertex_displacements(old)
+        arrays = old.mesh_arrays if old.mesh_arrays is not None else mesh_arrays(old.mesh.ngmesh)
+        self.moved_mesh = ng.Mesh(mesh_from_arrays(arrays, moved))
+        self.moved_product = build_space(self.moved_mesh, list(old.product.requests.values()))
+        same = self.moved_product.space.ndof == old.product.space.ndof and all(
+            self.moved_product.space.GetDofNrs(el) == old.product.space.GetDofNrs(ng.ElementId(ng.VOL, el.nr))
+            for el in self.moved_mesh.Elements(ng.VOL))
+        if not same:
+            raise RuntimeError("remeshing: the moved copy of the old mesh numbers its dofs differently")
+
+    def __call__(self, old_vec, kind: str):
+        """A new-space vector from an old one; kind "state" (d re-based, d = 0 in the water) or "rate"."""
+        new_gf = ng.GridFunction(self.new.product.space)
+        old_gf = ng.GridFunction(self.moved_product.space)
+        old_gf.vec.data = old_vec
+        fluid = self.new.mesh.Materials("fluid")
+        for name, req in self.new.product.requests.items():
+            if "fluid" not in req.regions or (name == "d" and kind == "state"):
+                continue  # the water's d restarts from the new (current) reference
+            target = self.new.product.component(new_gf, name)
+            target.Set(self.moved_product.component(old_gf, name), definedon=fluid)
+        data, old = new_gf.vec.FV().NumPy(), old_vec.FV().NumPy()
+        data[self.new_idx] = old[self.old_idx]  # the beam's (and the interface's) dofs, exactly
+        if kind == "state":
+            data[self.beam_vertex_d] = 0.0  # d_new = d_old + x_old - x_new vanishes at the nodes
+        return new_gf.vec
+
+
+def remesh_model(model):
+    """A new :class:`~ngslce.simulation.Model` on a fresh mesh around the current beam, its state
+    transferred; returns (new model, the transfer for further vectors, seconds taken)."""
+    from .simulation import Model
+
+    t0 = time.perf_counter()
+    new = Model(model.scene, remeshed=new_mesh_around_current_beam(model))
+    transfer = StateTransfer(model, new)
+    new.state.vec.data = transfer(model.state.vec, "state")
+    new.update_shadow()
+    seconds = time.perf_counter() - t0
+    log.info("remesh %d: %d elements, %d dofs, min det %.3f (%.2f s)", new.remesh_count, new.mesh.ne,
+             new.product.space.ndof, new.mesh_min_det(), seconds)
+    return new, transfer, seconds

@@ -1,0 +1,126 @@
+"""Remeshing the water around the current beam (issue 5, item 3; ngslce.remesh).
+
+The beam's fields are carried over exactly (same connectivity, same polynomials of each element's local
+coordinates) and its material configuration by the frame of ngslce.frame, so a remesh of an equilibrium
+must leave the beam in equilibrium and in place: that is checked to round-off. The water's fields are
+interpolated (their error is a spatial one, checked in the transient tests against the time error).
+The stress-free arc actuation (design note §4) gives bent shapes with a known answer.
+"""
+
+import math
+
+import ngsolve as ng
+import numpy as np
+import pytest
+
+from ngslce.diagnostics import outline_reference_points
+from ngslce.fields import FieldView
+from ngslce.newton import NewtonSolver
+from ngslce.remesh import remesh_model
+from ngslce.scene import loads_scene
+from ngslce.simulation import Model
+from ngslce.statics import solve_static
+
+
+def arc_scene(length_mm: float, degrees: float, steps: int = 4, remesh_min_det: float = 0.15,
+              extra: str = ""):
+    curvature = math.radians(degrees) / (length_mm * 1e-3)
+    return loads_scene(f"""
+[geometry]
+beam_length = {length_mm * 1e-3}
+[fluid]
+[mesh_motion]
+remesh_min_det = {remesh_min_det}
+[actuation]
+kind = "arc"
+curvature = {curvature}
+[analysis]
+kind = "static"
+load_steps = {steps}
+{extra}
+""")
+
+
+def newton(model):
+    return NewtonSolver(model.residual_form(FieldView(model.product)), model.product, model.solver_name,
+                        1e-10, 30, reuse_jacobian=False)
+
+
+@pytest.fixture(scope="module")
+def bent_90():
+    """The 6 mm beam bent to 90 deg in the tank (no remesh needed: min det 0.62)."""
+    model = Model(arc_scene(6.0, 90.0, remesh_min_det=0.0))
+    with ng.TaskManager():
+        solve_static(model)
+    return model
+
+
+def test_remesh_of_an_equilibrium_keeps_the_beam_exactly(bent_90):
+    old = bent_90
+    ref = outline_reference_points(old.grid)
+    with ng.TaskManager():
+        new, _, _ = remesh_model(old)
+        residual_old = newton(old).field_residuals(old.state.vec)
+        residual_new = newton(new).field_residuals(new.state.vec)
+    # the outline is the same polynomial on the same elements: equal to round-off (positions ~10 mm;
+    # measured 7e-15 to 6e-11, the larger where a sample on an element edge is located in the neighbour)
+    assert np.abs(new.current_positions(ref) - old.current_positions(ref)).max() < 1e-9
+    assert new.remesh_count == 1 and new.mesh.ne != old.mesh.ne
+    # the beam's momentum (rows of v) and incompressibility (p) stay in equilibrium to round-off; only
+    # the water's mesh rows (d) see the fresh fluid mesh (d = 0 inside the water)
+    assert residual_old["v"] < 1e-11 and residual_new["v"] < 1e-11
+    assert residual_new["p"] < 1e-12
+    assert residual_new["d"] > 1e-6
+    # the frame's material coordinates are exact: X at the located material points is the point itself
+    points = np.array([[12.5, 8.5], [12.49, 10.0], [12.52, 13.9]])
+    X = np.asarray(new.frame.X(new.frame.locate(points))).reshape(-1, 2)
+    # (to NGSolve's point location, which inverts the element map iteratively: measured 4e-11 mm)
+    assert np.abs(X - points).max() < 1e-9
+
+
+def test_solving_again_after_a_remesh_finds_the_same_equilibrium(bent_90):
+    old = bent_90
+    ref = outline_reference_points(old.grid)
+    with ng.TaskManager():
+        new, _, _ = remesh_model(old)
+        newton(new).solve(new.state)
+    # Newton to 1e-10 of the residual: the beam does not move (mm)
+    assert np.abs(new.current_positions(ref) - old.current_positions(ref)).max() < 1e-9
+    # the fresh mesh is better than the one it replaced (0.62 at 90 deg, measured)
+    assert new.mesh_min_det() > old.mesh_min_det() + 0.2
+
+
+def test_remesh_of_the_undeformed_state_is_the_identity():
+    model = Model(arc_scene(6.0, 0.0, remesh_min_det=0.0))
+    with ng.TaskManager():
+        new, _, _ = remesh_model(model)
+    ref = outline_reference_points(model.grid)
+    assert np.abs(new.current_positions(ref) - ref).max() < 1e-14
+    assert new.frame.node_positions == pytest.approx(model.grid.points(), abs=1e-14)
+    assert new.mesh_min_det() == pytest.approx(1.0, abs=1e-12)
+    p = new.product.component(new.state, "p")
+    assert np.allclose(p.vec.FV().NumPy()[: 10], model.solid.shear_modulus)
+
+
+def test_15mm_beam_bent_to_150_degrees_completes_with_remeshing():
+    """Without a remesh the stiffened Yeoh mesh fails near 105-110 deg for L = 15 mm (design note §3)."""
+    model = Model(arc_scene(15.0, 150.0, steps=8))
+    with ng.TaskManager():
+        result = solve_static(model)
+    final = result.model
+    print(f"\n15 mm to 150 deg: {len(result.remeshes)} remesh(es) {result.remeshes}, "
+          f"final min det {final.mesh_min_det():.3f}")
+    assert len(result.remeshes) >= 1
+    assert all(after > before for _, before, after, _, _ in result.remeshes)
+    assert final.mesh_min_det() > 0.15
+    tip = np.array(final.tip_displacement())
+    exact = np.array(final.actuation.exact_tip(final.grid.length))
+    # the physical clamp (u = 0 on the clamped edge, not the arc's own clamp) moves the tip ~1e-3 of
+    # its displacement off the exact arc (6 mm, 90 deg: 1.0e-3, tests/test_arc.py); allow 3e-3
+    assert np.linalg.norm(tip - exact) < 3e-3 * np.linalg.norm(exact)
+
+
+def test_remeshing_refuses_the_exact_arc_clamp():
+    model = Model(arc_scene(6.0, 30.0, remesh_min_det=0.0, extra="[solid]\nclamp = 'exact-arc'"))
+    with pytest.raises(ValueError, match="exact-arc"):
+        remesh_model(model)
