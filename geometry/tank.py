@@ -1,8 +1,9 @@
 """The water tank around the beam: Netgen triangles in the fluid, the structured beam inside.
 
-The fluid is meshed by Netgen (netgen.occ) as the tank rectangle minus the beam's outline. The outline
-edges carry an exact partition at the beam's grid nodes, so the fluid's interface nodes coincide with the
-beam's; the fluid triangles and the beam quadrilaterals are then merged into one conforming mesh. Mesh
+The fluid is meshed by Netgen (netgen.occ) as the tank rectangle minus the beam's outline polygon, whose
+corners are the beam's boundary grid nodes and whose sides Netgen does not split, so the fluid's interface
+nodes coincide with the beam's; the fluid triangles and the beam quadrilaterals are then merged into one
+conforming mesh. A remesh (ngslce.remesh) does the same around the beam's current outline. Mesh
 grading: ``h_beam`` next to the beam, growing with Netgen's ``grading`` to ``h_max`` at the walls.
 
 Region contract: volumes ``fluid`` and ``beam``; boundaries ``wall`` (bottom, left, right: no-slip),
@@ -18,7 +19,12 @@ from netgen.meshing import FaceDescriptor
 from netgen.meshing import Mesh as NetgenMesh
 from scipy.spatial import cKDTree
 
-from .beam import BEAM_BOUNDARIES, BeamGrid, add_beam_to_netgen, add_segments
+from .beam import BeamGrid, add_beam_to_netgen, add_segments
+
+
+#: Netgen's minimal number of segments per geometric edge, for the beam polygon's sides (see
+#: fluid_netgen_mesh_around): 0.2 lets h_beam, not the side length, set the size next to the beam.
+SEGMENTS_PER_EDGE = 0.2
 
 
 class MeshingError(RuntimeError):
@@ -29,58 +35,6 @@ def _edge_ends(edge):
     a, b = edge.parameter_interval
     p, q = edge.Value(a), edge.Value(b)
     return np.array([p.x, p.y]), np.array([q.x, q.y])
-
-
-def _classify_outline_edge(start, end, grid: BeamGrid, tol: float) -> str | None:
-    """Name of the beam side an edge of the fluid face lies on, or None if it is a tank wall."""
-    x0, y0 = grid.origin
-    xf, xb = x0 + grid.x1[0], x0 + grid.x1[-1]
-    yc, yt = y0, y0 + grid.length
-    on = lambda v, c: abs(v - c) < tol  # noqa: E731
-    inside_x = lambda v: xf - tol <= v <= xb + tol  # noqa: E731
-    inside_y = lambda v: yc - tol <= v <= yt + tol  # noqa: E731
-    if on(start[1], yc) and on(end[1], yc) and inside_x(start[0]) and inside_x(end[0]):
-        return "clamp"
-    if on(start[1], yt) and on(end[1], yt) and inside_x(start[0]) and inside_x(end[0]):
-        return "tip"
-    if on(start[0], xf) and on(end[0], xf) and inside_y(start[1]) and inside_y(end[1]):
-        return "front"
-    if on(start[0], xb) and on(end[0], xb) and inside_y(start[1]) and inside_y(end[1]):
-        return "back"
-    return None
-
-
-def fluid_netgen_mesh(width: float, height: float, grid: BeamGrid, h_beam: float, h_max: float,
-                      grading: float) -> NetgenMesh:
-    """Netgen triangles of the tank minus the beam, with the beam outline split at the grid nodes."""
-    tol = 1e-6 * grid.thickness
-    tank = occ.Rectangle(width, height).Face()
-    x0, y0 = grid.origin
-    beam = occ.MoveTo(x0 + grid.x1[0], y0).Rectangle(grid.thickness, grid.length).Face()
-    fluid = tank - beam
-    fluid.faces.name = "fluid"
-    fluid.faces.maxh = h_max
-    sides = {"clamp": grid.x1 + x0, "tip": grid.x1 + x0, "front": grid.x2 + y0, "back": grid.x2 + y0}
-    found = set()
-    for edge in fluid.edges:
-        start, end = _edge_ends(edge)
-        name = _classify_outline_edge(start, end, grid, tol)
-        if name is None:
-            edge.name = "top" if abs(start[1] - height) < tol and abs(end[1] - height) < tol else "wall"
-            continue
-        found.add(name)
-        axis = 0 if name in ("clamp", "tip") else 1
-        nodes = sides[name][1:-1]
-        edge.partition = np.sort((nodes - start[axis]) / (end[axis] - start[axis]))
-        edge.name = name
-        edge.maxh = h_beam
-    if found != set(BEAM_BOUNDARIES):
-        raise MeshingError(f"could not find the beam sides {sorted(set(BEAM_BOUNDARIES) - found)} "
-                           "in the fluid outline")
-    try:
-        return occ.OCCGeometry(fluid, dim=2).GenerateMesh(maxh=h_max, grading=grading)
-    except Exception as err:  # netgen raises plain exceptions
-        raise MeshingError(f"Netgen failed to mesh the fluid: {err}") from err
 
 
 def merge_beam_and_fluid(grid: BeamGrid, fluid: NetgenMesh, beam_points=None) -> NetgenMesh:
@@ -126,8 +80,12 @@ def merge_beam_and_fluid(grid: BeamGrid, fluid: NetgenMesh, beam_points=None) ->
 
 def tank_netgen_mesh(width: float, height: float, grid: BeamGrid, h_beam: float, h_max: float,
                      grading: float) -> NetgenMesh:
-    """The whole scene's mesh (internal units): fluid triangles around the structured beam."""
-    fluid = fluid_netgen_mesh(width, height, grid, h_beam, h_max, grading)
+    """The whole scene's mesh (internal units): fluid triangles around the structured beam.
+
+    The fluid is meshed by the same polygon mesher a remesh uses (:func:`fluid_netgen_mesh_around`), so
+    that a remesh changes the water's mesh only as much as the beam has moved.
+    """
+    fluid = fluid_netgen_mesh_around(width, height, grid.points()[grid.outline()], h_beam, h_max, grading)
     return merge_beam_and_fluid(grid, fluid)
 
 
@@ -169,7 +127,10 @@ def fluid_netgen_mesh_around(width: float, height: float, outline: np.ndarray, h
         else:
             edge.name = "top" if abs(start[1] - height) < tol and abs(end[1] - height) < tol else "wall"
     try:
-        mesh = occ.OCCGeometry(fluid, dim=2).GenerateMesh(maxh=h_max, grading=grading)
+        # segmentsperedge < 1: the polygon's short sides (a beam element's length) must not cap the
+        # element size next to them below h_beam (with 1: 40 % more elements on the default tank)
+        mesh = occ.OCCGeometry(fluid, dim=2).GenerateMesh(maxh=h_max, grading=grading,
+                                                          segmentsperedge=SEGMENTS_PER_EDGE)
     except Exception as err:  # netgen raises plain exceptions
         raise MeshingError(f"Netgen failed to mesh the fluid around the current beam: {err}") from err
     # Netgen reports a failed face on stdout and returns a partial mesh: check the meshed area
@@ -178,6 +139,6 @@ def fluid_netgen_mesh_around(width: float, height: float, outline: np.ndarray, h
     a, b, c = pts[trigs[:, 0]], pts[trigs[:, 1]], pts[trigs[:, 2]]
     area = 0.5 * np.abs((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])).sum()
     expected = width * height - _polygon_area(outline)
-    if abs(area - expected) > 1e-8 * width * height:
-        raise MeshingError(f"Netgen meshed {area:.6g} of the fluid's {expected:.6g} mm^2 around the current beam")
+    if abs(area - expected) > 1e-6 * width * height:  # a face Netgen failed on is missing whole
+        raise MeshingError(f"Netgen meshed {area:.9g} of the fluid's {expected:.9g} mm^2 around the current beam")
     return mesh

@@ -25,12 +25,6 @@ def outline_reference_points(grid, per_edge: int = 4) -> np.ndarray:
     return (nodes[:, None, :] * (1 - s) + nxt[:, None, :] * s).reshape(-1, 2)
 
 
-def evaluate(gf, mesh, points: np.ndarray) -> np.ndarray:
-    """Values of a GridFunction at reference points (mm), shape (n, dim)."""
-    values = gf(mesh(points[:, 0], points[:, 1]))
-    return np.asarray(values).reshape(len(points), -1)
-
-
 def deformed_outline(model, reference_points: np.ndarray) -> np.ndarray:
     """Current positions (m) of the outline's material (reference) points."""
     return units.to_si(model.current_positions(reference_points), "length")

@@ -63,8 +63,11 @@ class MaterialFrame:
 
     # ------------------------------------------------------------------ pull-backs
     def gradient(self, grad):
-        r"""Material gradient :math:`\nabla_X u = \nabla_{x_r} u\,\mathbf A^{-1}` of a computational one."""
-        return grad if self.identity else grad * self._Ainv
+        r"""Material gradient :math:`\nabla_X u = \nabla_{x_r} u\,\mathbf A^{-1}` of a computational one
+        (a 2x2 Jacobian of a vector field, or the gradient vector of a scalar, :math:`\mathbf A^{-T}\nabla u`)."""
+        if self.identity:
+            return grad
+        return self._Ainv.trans * grad if len(grad.dims) == 1 else grad * self._Ainv
 
     def deformation_gradient(self, grad_d):
         r"""F from the material configuration, :math:`(\mathbf I + \nabla_{x_r}\mathbf d)\,\mathbf A^{-1}`,

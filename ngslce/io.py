@@ -167,7 +167,7 @@ def read_checkpoint(path, scene) -> dict:
                              "analysis.end_time and [output]")
         checkpoint = {k: v[()] for k, v in f["checkpoint"].items()}
         series = {}
-        for group in ("timeseries", "snapshots"):
+        for group in ("timeseries", "snapshots", "remeshes"):
             if group in f:
                 series[group] = {k: list(v[()]) for k, v in f[group].items()}
     return {"checkpoint": checkpoint, "series": series}

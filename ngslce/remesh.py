@@ -154,7 +154,8 @@ class StateTransfer:
             raise RuntimeError("remeshing: the moved copy of the old mesh numbers its dofs differently")
 
     def __call__(self, old_vec, kind: str):
-        """A new-space vector from an old one; kind "state" (d re-based, d = 0 in the water) or "rate"."""
+        """A new-space vector (numpy) from an old one (BaseVector); kind "state" (d re-based, d = 0 in
+        the water) or "rate"."""
         new_gf = ng.GridFunction(self.new.product.space)
         old_gf = ng.GridFunction(self.moved_product.space)
         old_gf.vec.data = old_vec
@@ -168,7 +169,7 @@ class StateTransfer:
         data[self.new_idx] = old[self.old_idx]  # the beam's (and the interface's) dofs, exactly
         if kind == "state":
             data[self.beam_vertex_d] = 0.0  # d_new = d_old + x_old - x_new vanishes at the nodes
-        return new_gf.vec
+        return data.copy()
 
 
 def remesh_model(model):
@@ -179,9 +180,40 @@ def remesh_model(model):
     t0 = time.perf_counter()
     new = Model(model.scene, remeshed=new_mesh_around_current_beam(model))
     transfer = StateTransfer(model, new)
-    new.state.vec.data = transfer(model.state.vec, "state")
+    new.state.vec.FV().NumPy()[:] = transfer(model.state.vec, "state")
     new.update_shadow()
     seconds = time.perf_counter() - t0
     log.info("remesh %d: %d elements, %d dofs, min det %.3f (%.2f s)", new.remesh_count, new.mesh.ne,
              new.product.space.ndof, new.mesh_min_det(), seconds)
     return new, transfer, seconds
+
+
+def checkpoint_data(model) -> dict:
+    """What a checkpoint needs to rebuild a remeshed model's mesh and frame (empty before a remesh)."""
+    if model.remesh_count == 0:
+        return {}
+    arrays = model.mesh_arrays
+    data = {"remesh_count": model.remesh_count, "mesh_points": arrays["points"],
+            "frame_node_positions": model.frame.node_positions}
+    data.update({f"mesh_volume_{name}": el for name, el in arrays["volumes"].items()})
+    data.update({f"mesh_segment_{name}": seg for name, seg in arrays["segments"].items()})
+    return data
+
+
+def remeshed_from_checkpoint(scene, data: dict) -> Remeshed | None:
+    """The mesh and frame a checkpoint was written on (None if the run had not remeshed)."""
+    if int(data.get("remesh_count", 0)) == 0:
+        return None
+    from .geometry import scene_beam_grid
+
+    arrays = {"points": np.asarray(data["mesh_points"]),
+              "volumes": {k[len("mesh_volume_"):]: np.asarray(v) for k, v in data.items()
+                          if k.startswith("mesh_volume_")},
+              "segments": {k[len("mesh_segment_"):]: np.asarray(v) for k, v in data.items()
+                           if k.startswith("mesh_segment_")}}
+    # the beam first (its elements and nodes lead the mesh, as merge_beam_and_fluid builds it)
+    arrays["volumes"] = dict(sorted(arrays["volumes"].items(), key=lambda kv: kv[0] != "beam"))
+    grid = scene_beam_grid(scene)
+    mesh = ng.Mesh(mesh_from_arrays(arrays))
+    frame = MaterialFrame(mesh, grid, np.asarray(data["frame_node_positions"]))
+    return Remeshed(mesh, grid, frame, int(data["remesh_count"]), arrays)

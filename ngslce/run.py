@@ -17,10 +17,11 @@ import ngsolve as ng
 
 from . import units
 from .geometry import MeshingError
-from .diagnostics import Probes, deformed_outline, evaluate, outline_reference_points, tip_displacement_si
+from .diagnostics import Probes, deformed_outline, outline_reference_points, tip_displacement_si
 from .io import ResultsFile, read_checkpoint
 from .modal import euler_bernoulli_frequencies, modal_analysis
 from .newton import NewtonFailure
+from .remesh import checkpoint_data, remeshed_from_checkpoint
 from .simulation import Model
 from .statics import solve_static
 from .transient import StepSizeUnderflow, TransientSolver
@@ -79,7 +80,7 @@ def _record_modal(results: ResultsFile, model, outline_ref):
     d = model.product.component(gf, "d")
     for vec in modal.shapes:
         gf.vec.FV().NumPy()[:] = vec
-        shape = evaluate(d, model.mesh, outline_ref)
+        shape = np.asarray(d(model.frame.locate(outline_ref))).reshape(len(outline_ref), -1)
         shapes.append(shape / np.abs(shape).max())
     results.set("modal", "outline_shapes", np.array(shapes), "-")
     results.set_attrs("modal", wall_time_s=time.perf_counter() - t0)
@@ -100,8 +101,9 @@ def run_scene(scene, output, progress: bool = True, restart_from=None) -> Path:
 
 def _run_scene(scene, output: Path, progress: bool, restart_from) -> Path:
     t0 = time.perf_counter()
-    model = Model(scene)
     restart = read_checkpoint(restart_from, scene) if restart_from is not None else None
+    # a run that had remeshed continues on the mesh its checkpoint was written on
+    model = Model(scene, remeshed=None if restart is None else remeshed_from_checkpoint(scene, restart["checkpoint"]))
     results = ResultsFile(output, scene)
     if restart is not None:
         results.series = restart["series"]
@@ -137,6 +139,7 @@ def _run_scene(scene, output: Path, progress: bool, restart_from) -> Path:
     return output
 
 
+REMESH_UNITS = {"time": "s", "min_det_before": "-", "min_det_after": "-", "seconds": "s"}
 TIMESERIES_UNITS = {"time": "s", "dt": "s", "tip_displacement": "m", "tip_position": "m",
                     "point_p_position": "m", "front_temperature": "K", "back_temperature": "K",
                     "spontaneous_curvature": "1/m", "absorbed_power": "W/m", "wall_time": "s",
@@ -171,17 +174,25 @@ def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, 
                      resume_at=units.to_si(solver.time, "time") if vtk_resume else None)
     if vtk is not None:
         results.set_attrs("vtk", **vtk.attrs(results.path))
-    state = {"next_snapshot": solver.time, "steps": 0}
+    state = {"next_snapshot": solver.time, "steps": 0, "probes": probes}
     bar = _progress(units.to_si(end, "time"), "time (s)", progress)
     bar.update(units.to_si(solver.time, "time"))
 
     def write_checkpoint():
-        for key, value in solver.checkpoint().items():
+        data = solver.checkpoint()
+        data.update(checkpoint_data(solver.model))
+        for key, value in data.items():
             results.set("checkpoint", key, value)
         results.set_attrs("checkpoint", step=state["steps"], internal_units="mm, ms, g, K")
         results.flush()
 
     def observer(solver_, record):
+        if solver_.model is not state["probes"].model:  # the water was remeshed after this step
+            state["probes"] = Probes(solver_.model)
+            results.append("remeshes", units=REMESH_UNITS, **solver_.remeshes[-1])
+            if vtk is not None:
+                vtk.follow(solver_.model, rate=solver_.view.prev_rate)
+        probes = state["probes"]
         row = probes.record()
         results.append("timeseries", units=TIMESERIES_UNITS, time=units.to_si(solver_.time, "time"),
                        dt=units.to_si(record.dt, "time"), newton_iterations=record.iterations,
@@ -210,6 +221,7 @@ def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, 
         write_checkpoint()
         newton = solver.newton.total
         results.set_attrs("timeseries", steps=len(solver.stats.steps), rejected=solver.stats.rejected,
+                          remeshes=solver.model.remesh_count,
                           newton_iterations=newton.iterations, factorizations=newton.factorizations,
                           time_residual_s=newton.time_residual, time_assembly_s=newton.time_assembly,
                           time_factorization_s=newton.time_factorization, time_solve_s=newton.time_solve)

@@ -127,6 +127,8 @@ class TransientSolver:
         self.scales = {name: req.scale for name, req in model.product.requests.items()}
         self._dt_used_by_jacobian = None
         self.time_shadow = 0.0
+        #: one dict per remesh of the water (time, quality before/after, sizes, seconds), see remesh()
+        self.remeshes = []
 
     # ------------------------------------------------------------------ start
     def initialize(self) -> None:
@@ -264,12 +266,65 @@ class TransientSolver:
             return record
 
     def advance_to(self, end_time: float, observer=None) -> None:
-        """Step until ``end_time`` (internal units); ``observer(solver, record)`` after each step."""
+        """Step until ``end_time`` (internal units); ``observer(solver, record)`` after each step.
+
+        With a fluid, a step after which the ALE map's quality (min det of I + grad d) is below
+        ``mesh_motion.remesh_min_det`` is followed by :meth:`remesh` before the observer sees it.
+        """
+        from .statics import remesh_threshold
+
+        threshold = remesh_threshold(self.model)
         while self.time < end_time - 1e-12 * max(1.0, end_time):
             self.dt = min(self.dt, end_time - self.time) if end_time - self.time < 1.5 * self.dt else self.dt
             record = self.step()
+            if threshold > 0 and self.model.mesh_min_det() < threshold:
+                if self.remeshes and self.remeshes[-1]["step"] == len(self.stats.steps) - 1:
+                    # the mesh made one step ago is already below the threshold: a new one would not
+                    # last longer (e.g. water squeezed between the beam and a wall); go on with it
+                    log.warning("t = %.6f s: min det %.3f below mesh_motion.remesh_min_det = %g right after "
+                                "a remesh; not remeshing again", units.to_si(self.time, "time"),
+                                self.model.mesh_min_det(), threshold)
+                else:
+                    self.remesh()
             if observer is not None:
                 observer(self, record)
+
+    # ------------------------------------------------------------------ remeshing
+    def remesh(self) -> dict:
+        """Mesh the water anew around the current beam (:mod:`ngslce.remesh`) and go on from there.
+
+        The state and the integrator's history (rates of the last two steps) are carried over, so the
+        next step is an ordinary one: same dt, same predictor, same error control. Returns the record
+        appended to :attr:`remeshes`.
+        """
+        from .remesh import remesh_model
+
+        t0 = time.perf_counter()
+        before = self.model.mesh_min_det()
+        new, transfer, _ = remesh_model(self.model)
+        vectors = {"prev": transfer(self.view.prev.vec, "state"),
+                   "prev_rate": transfer(self.view.prev_rate.vec, "rate"),
+                   "prev_accel": transfer(self.view.prev_accel.vec, "rate"),
+                   "older_rate": transfer(self.older_rate.vec, "rate")}
+        carried = {key: getattr(self, key) for key in ("time", "dt", "last_dt", "stats", "time_shadow",
+                                                       "remeshes")}
+        total = self.newton.total
+        self.__init__(new)  # the forms, the view and the Newton solver on the new product space
+        self.__dict__.update(carried)
+        self.newton.total = total
+        for gf, key in ((self.view.prev, "prev"), (self.view.prev_rate, "prev_rate"),
+                        (self.view.prev_accel, "prev_accel"), (self.older_rate, "older_rate")):
+            gf.vec.FV().NumPy()[:] = vectors[key]
+        self.model.state.vec.data = self.view.prev.vec
+        self.model.set_time(self.time)
+        record = {"time": units.to_si(self.time, "time"), "min_det_before": before,
+                  "min_det_after": self.model.mesh_min_det(), "dofs": self.model.product.space.ndof,
+                  "elements": self.model.mesh.ne, "step": len(self.stats.steps),
+                  "seconds": time.perf_counter() - t0}
+        self.remeshes.append(record)
+        log.info("t = %.6f s: remeshed the water (min det %.3f -> %.3f), %d dofs", record["time"], before,
+                 record["min_det_after"], record["dofs"])
+        return record
 
     # ------------------------------------------------------------------ checkpoints
     def checkpoint(self) -> dict:

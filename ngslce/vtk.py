@@ -12,7 +12,8 @@ What a file holds (all SI):
   ``1e-3 (X + d) - X``, which puts the points at 1e-3 (X + d) m. With ``subdivision = s`` every element
   is cut into 2^s x 2^s cells whose vertices carry exact point values of the (high-order) fields;
   VTKOutput writes the points of every element separately, so values may jump between elements.
-* point arrays ``displacement`` (m), ``velocity`` (m/s; transient runs only), ``solid_pressure`` (Pa),
+* point arrays ``displacement`` (m; in the beam from its material configuration, also after a remesh;
+  in the water the ALE mesh displacement since the last remesh), ``velocity`` (m/s; transient runs only), ``solid_pressure`` (Pa),
   ``fluid_pressure`` (Pa; the dynamic pressure, the unknown of the fluid: with gravity the total
   pressure adds rho_f g (tank_height - y)), ``temperature`` (K), each only if the scene has that field,
   and ``region`` (the mesh's volume region, numbered from 1 in the order of ``mesh.GetMaterials()``:
@@ -82,12 +83,17 @@ class VtkWriter:
         low, high = SUBDIVISION_RANGE
         if not (isinstance(subdivision, int) and low <= subdivision <= high):
             raise ValueError(f"subdivision = {subdivision!r}; must be an integer in [{low}, {high}]")
-        self.model, self.mesh = model, model.mesh
         self.path = Path(path)
         self.subdivision = subdivision
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.entries = self._previous_entries(resume_at)
         self._write_pvd()  # at once: the collection names no file that was just removed
+        self.follow(model, rate)
+        self.closed = False
+
+    def follow(self, model, rate=None) -> None:
+        """Write ``model`` from now on (after a remesh: the series goes on, on the new mesh)."""
+        self.model, self.mesh = model, model.mesh
         #: region name -> the id written in the ``region`` array (1-based, in the mesh's order)
         self.regions = {name: i + 1 for i, name in enumerate(dict.fromkeys(self.mesh.GetMaterials()))}
         self.names, self.coefs = self._fields(rate)
@@ -100,7 +106,6 @@ class VtkWriter:
         self._warp = ng.GridFunction(ng.VectorH1(self.mesh, order=order))
         s = units.factor("length")
         self._warp_cf = (s - 1) * ng.CoefficientFunction((ng.x, ng.y)) + s * model.displacement()
-        self.closed = False
 
     # ------------------------------------------------------------------ fields
     def _masked(self, cf, name: str):
@@ -128,7 +133,13 @@ class VtkWriter:
 
         for field, (array, quantity) in FIELDS.items():
             if field in product.index:
-                add(array, product.component(state, field), quantity, field)
+                cf = product.component(state, field)
+                if field == "d" and not self.model.frame.identity:
+                    # after a remesh d starts from the new reference: add x_r - X on the beam so that
+                    # the array stays the beam's displacement from its material configuration
+                    shift = ng.CoefficientFunction((ng.x, ng.y)) - self.model.frame.X
+                    cf = cf + self.mesh.MaterialCF({"beam": shift}, default=ng.CoefficientFunction((0, 0)))
+                add(array, cf, quantity, field)
             if field == "d":  # velocity next to the displacement
                 if "v" in product.index:
                     add("velocity", product.component(state, "v"), "velocity", "v")

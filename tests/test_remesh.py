@@ -7,6 +7,7 @@ interpolated (their error is a spatial one, checked in the transient tests again
 The stress-free arc actuation (design note §4) gives bent shapes with a known answer.
 """
 
+import dataclasses
 import math
 
 import ngsolve as ng
@@ -124,3 +125,86 @@ def test_remeshing_refuses_the_exact_arc_clamp():
     model = Model(arc_scene(6.0, 30.0, remesh_min_det=0.0, extra="[solid]\nclamp = 'exact-arc'"))
     with pytest.raises(ValueError, match="exact-arc"):
         remesh_model(model)
+
+
+# ---------------------------------------------------------------------------------------------- transient
+def lit_scene(dt: float, steps: int, along: int = 24, fluid_h_max: float = 8e-3, remesh_min_det: float = 0.0):
+    """The paper's lit 6 mm beam in water, fixed steps (the comparison needs equal time grids)."""
+    return loads_scene(f"""
+[mesh]
+beam_elements_along = {along}
+fluid_h_max = {fluid_h_max}
+[heat]
+[light]
+peak_intensity = 1.8e5
+[fluid]
+[mesh_motion]
+remesh_min_det = {remesh_min_det}
+[time]
+adaptive = false
+dt_initial = {dt}
+dt_min = {dt / 4}
+[analysis]
+kind = "transient"
+end_time = {dt * steps}
+""")
+
+
+def tip_after(scene, remesh_at=None):
+    from ngslce.transient import TransientSolver
+
+    solver = TransientSolver(Model(scene))
+    end = scene.analysis.end_time * 1e3  # ms, internal
+    with ng.TaskManager():
+        solver.initialize()
+        if remesh_at is not None:
+            solver.advance_to(remesh_at * 1e3)
+            solver.remesh()
+        solver.advance_to(end)
+    return np.array(solver.model.tip_displacement()), solver
+
+
+def test_a_remesh_in_mid_run_changes_the_tip_less_than_the_time_step_does():
+    """One remesh at 2.5 ms of the lit beam's first 5 ms (dt = 0.5 ms) against halving dt.
+
+    Measured (default mesh, 9.3k dofs): the remesh moves the tip by ~1e-3 of its displacement, halving
+    dt by ~1e-2 (at 10 ms: 1.2e-3 and 1.1e-2). On a coarse tank (12 elements along, h_max 4 mm) a remesh
+    changes the tip by 2 %: any new mesh changes the discrete added mass by the spatial error there.
+    """
+    dt, steps = 5e-4, 10
+    plain, _ = tip_after(lit_scene(dt, steps))
+    remeshed, solver = tip_after(lit_scene(dt, steps), remesh_at=dt * steps / 2)
+    halved, _ = tip_after(lit_scene(dt / 2, 2 * steps))
+    remesh_change = np.linalg.norm(remeshed - plain)
+    time_error = np.linalg.norm(halved - plain)
+    print(f"\ntip {plain} mm; remesh changes it by {remesh_change:.2e}, halving dt by {time_error:.2e}")
+    assert len(solver.remeshes) == 1 and solver.model.remesh_count == 1
+    assert remesh_change < 0.5 * time_error
+
+
+def test_a_run_that_needs_several_remeshes_completes(tmp_path):
+    """A demanding threshold (0.985) forces a remesh every few steps; the run completes, records each
+    remesh, and its results file can be restarted on the last mesh."""
+    from ngslce.io import read_results
+    from ngslce.run import run_scene
+
+    scene = lit_scene(5e-4, 20, along=12, fluid_h_max=4e-3, remesh_min_det=0.985)
+    scene = scene.replace(output=dataclasses.replace(scene.output, checkpoint_steps=4, png=False))
+    out = run_scene(scene, tmp_path / "remesh.h5", progress=False)
+    res = read_results(out)
+    remeshes = res["remeshes"]
+    print(f"\n{len(remeshes['time'])} remeshes at t = {remeshes['time']} s")
+    assert len(remeshes["time"]) >= 2
+    # a fresh mesh is nearly undistorted: its straight triangles next to the curved beam faces only
+    # (the first step smooths their d into the water)
+    assert np.all(remeshes["min_det_after"] > 0.95)
+    assert res["timeseries"]["attrs"]["remeshes"] == len(remeshes["time"])
+    # the mesh quality recorded every step never fell below the threshold by more than one step's change
+    assert res["timeseries"]["mesh_min_det"].min() > 0.95
+    # the tip moved continuously towards the light (no jump at a remesh): increments stay small
+    tip = res["timeseries"]["tip_displacement"][:, 0]
+    assert np.all(np.abs(np.diff(tip)) < 0.02)
+    # a restart from the checkpoint continues on the remeshed mesh
+    longer = scene.replace(analysis=dataclasses.replace(scene.analysis, end_time=11e-3))
+    again = read_results(run_scene(longer, tmp_path / "remesh.h5", progress=False, restart_from=out))
+    assert again["timeseries"]["time"][-1] == pytest.approx(11e-3)
