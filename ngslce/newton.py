@@ -4,9 +4,20 @@ The floor of an implicit step is one residual evaluation plus one back-substitut
 costs 5-30x more (design note §3). So the solver keeps its factorised Jacobian across iterations and
 across calls (``reuse_jacobian``) and refreshes it only when the residual stops contracting fast enough,
 when a step with the old Jacobian fails to reduce the residual, or when the caller invalidates it
-(e.g. after a change of step size). Every step is safeguarded by a backtracking line search on the
-residual norm (non-monotone: full Newton steps on large rotations may raise the residual for a few
-iterations before it converges quadratically). A failure raises :class:`NewtonFailure` carrying the residual norm of each field.
+(e.g. after a large change of step size). A refresh refactorises in the ordering and symbolic analysis
+of the previous factorisation (the sparsity does not change), at a fraction of the cost of a new one.
+Every step is safeguarded by a backtracking line search on the residual norm (non-monotone: full
+Newton steps on large rotations may raise the residual for a few iterations before it converges
+quadratically). A failure raises :class:`NewtonFailure` carrying the residual norm of each field.
+
+Two stopping tests. The residual test (statics, and the fallback everywhere) asks for a relative
+reduction of the residual norm, or its stagnation at round-off. A time step needs less: its own
+solution is only accurate to the step's local error tolerance, so the caller may pass an absolute
+tolerance per field (``update_tolerance``), and the iteration stops once the estimated remaining error
+of the iterate, theta / (1 - theta) |du| with theta the measured contraction rate of the updates, is
+below it in every field (the test of RADAU5, Hairer & Wanner 1996 §IV.8, and of SUNDIALS' CVODE). With
+a reused Jacobian the iteration contracts only linearly, so this saves most of the iterations a tight
+residual reduction spends near round-off, and the residual of the last iterate is not even evaluated.
 """
 
 from __future__ import annotations
@@ -25,6 +36,54 @@ log = logging.getLogger(__name__)
 
 #: Safety factor on the round-off level eps * |J|_F * |u| of a residual evaluation.
 ROUNDOFF_FACTOR = 10.0
+#: NGSolve's pardiso wrapper allows 16 steps of iterative refinement per solve and MKL then does several
+#: (measured on the submerged paper scene, 10.6k dofs: 4 steps, 0.036-0.047 s per solve, relative
+#: residual 3e-15); with 0, MKL's default, it refines (2 steps) only after perturbing pivots, and the
+#: same solves took 0.004-0.008 s to a residual of 2.5e-15. A solve is a quasi-Newton step's main cost.
+PARDISO_FLAGS = {"refinement": 0}
+#: The contraction estimate never drops below this fraction of the previous one in one iteration, and
+#: starts from 1 (unknown) at each refresh (CVODE's CRDOWN and its reset): a single lucky ratio must not
+#: end the iteration.
+THETA_MEMORY = 0.3
+#: A call starts from the rate carried over from the previous one (same factorisation) raised to this
+#: power, i.e. more pessimistic (RADAU5 does so to its FACCON each step): the reused Jacobian grows
+#: staler from call to call, and a call that ends after two updates measures no new rate (below).
+CARRIED_THETA_POWER = 0.8
+
+
+class _Contraction:
+    """Running estimate theta of the contraction rate |du_(k+1)| / |du_k| of one factorisation's updates.
+
+    The ratio of the first two updates of a call never lowers theta: the first update mostly removes
+    the predictor's error, where a reused Jacobian is accurate, and measured on a dry lit beam and on the
+    submerged one that ratio was 0.008-0.05 while the later ones were 0.1-0.45 (taken at face value it
+    ended steps with 6 times the error it promised). Later ratios lower it, by THETA_MEMORY at most.
+    ``carried``: the rate at the end of the previous call with this factorisation (1: unknown).
+    """
+
+    def __init__(self, carried: float):
+        self.theta = carried ** CARRIED_THETA_POWER
+        self.last = None  # weighted size of the previous full update of this call
+        self.ratios = 0
+
+    def restart(self, theta: float = 1.0) -> None:
+        """A new factorisation (theta unknown), or a damped step (no previous full update)."""
+        self.theta, self.last, self.ratios = theta, None, 0
+
+    def estimate(self, size: float) -> float:
+        """theta for the update of weighted size ``size`` (also recorded as the previous update)."""
+        if self.last is not None:
+            ratio = size / self.last if self.last > 0 else 0.0
+            self.theta = max(ratio, self.theta if self.ratios == 0 else THETA_MEMORY * self.theta)
+            self.ratios += 1
+        self.last = size
+        return self.theta
+
+
+def _perturbed_pivots(factor) -> int:
+    """Pivots MKL pardiso perturbed in its last factorisation (iparm(14)); 0 for other solvers."""
+    params = getattr(factor, "_params", None)  # ngsolve's python pardiso wrapper keeps iparm there
+    return int(params[13]) if params is not None else 0
 
 
 @dataclass
@@ -39,6 +98,8 @@ class NewtonStats:
     time_factorization: float = 0.0
     time_solve: float = 0.0
     converged: bool = False
+    #: which test ended a converged solve: "residual", "round-off" or "update"
+    criterion: str = ""
 
 
 class NewtonFailure(RuntimeError):
@@ -89,10 +150,20 @@ class NewtonSolver:
         # a state's size below which round-off is judged at this size (the characteristic field scales)
         self.state_scale = sum(req.scale for req in product.requests.values())
         self.total = NewtonStats()
+        # contraction rate of the updates with the current factorisation (1: not measured yet)
+        self._theta = 1.0
+        # the last factorisation, the matrix it was made of (kept when the Jacobian goes stale) and the
+        # pivots its analysis perturbed
+        self._factor, self._factored, self._pivots = None, None, 0
 
     def invalidate(self) -> None:
         """Forget the factorised Jacobian (the next iteration assembles and factorises anew)."""
         self.inverse = None
+        self._theta = 1.0
+
+    def forget_contraction(self) -> None:
+        """Keep the Jacobian but not its measured contraction rate (the problem changed, e.g. dt)."""
+        self._theta = 1.0
 
     def _residual(self, vec, out, stats) -> float:
         t0 = time.perf_counter()
@@ -105,8 +176,20 @@ class NewtonSolver:
         t0 = time.perf_counter()
         self.form.AssembleLinearization(vec)
         t1 = time.perf_counter()
-        self.inverse = factorize(self.form.mat, self.freedofs, self.solver)
-        self.matrix_norm = self.form.mat.AsVector().Norm()
+        matrix = self.form.mat
+        if self.solver == "pardiso":
+            matrix.inverse_flags = PARDISO_FLAGS
+        if self._factor is not None and self._factored is matrix:
+            # same matrix object, new values: refactorise in the existing ordering and symbolic
+            # analysis (measured, 10.6k dofs, pardiso: 0.07-0.19 s against 0.7-1.4 s with the analysis)
+            self._factor.Update()
+            if _perturbed_pivots(self._factor) > self._pivots:
+                self._factor = None  # that pivoting no longer suits these values: analyse anew
+        if self._factor is None or self._factored is not matrix:
+            self._factor, self._factored = factorize(matrix, self.freedofs, self.solver), matrix
+            self._pivots = _perturbed_pivots(self._factor)
+        self.inverse = self._factor
+        self.matrix_norm = matrix.AsVector().Norm()
         stats.time_assembly += t1 - t0
         stats.time_factorization += time.perf_counter() - t1
         stats.factorizations += 1
@@ -122,28 +205,75 @@ class NewtonSolver:
         res.data = self.projector * res
         return {name: ng.Norm(res[self.product.dof_range(name)]) for name in self.product.index}
 
-    def solve(self, gf: ng.GridFunction, label: str = "", reference_norm: float = 0.0) -> NewtonStats:
+    def _update_ranges(self, update_tolerance) -> list[tuple[slice, float]]:
+        """(dof range, absolute tolerance) per field of an ``update_tolerance`` mapping."""
+        ranges = []
+        for name, tol in update_tolerance.items():
+            if name not in self.product.index:
+                raise KeyError(f"update_tolerance names {name!r}, not a field of this space "
+                               f"(fields: {', '.join(self.product.index)})")
+            if not (tol > 0 and math.isfinite(tol)):
+                raise ValueError(f"update_tolerance[{name!r}] = {tol!r} must be a finite number > 0")
+            rng = self.product.dof_range(name)
+            if rng.stop > rng.start:
+                ranges.append((rng, float(tol)))
+        return ranges
+
+    @staticmethod
+    def _weighted(vec, ranges) -> float:
+        """max over fields of |vec_f|_max / tol_f (<= 1: within the tolerances)."""
+        array = vec.FV().NumPy()
+        return max(float(abs(array[rng.start:rng.stop]).max()) / tol for rng, tol in ranges)
+
+    def solve(self, gf: ng.GridFunction, label: str = "", reference_norm: float = 0.0,
+              update_tolerance=None) -> NewtonStats:
         """Iterate on ``gf`` (its Dirichlet values are kept) until converged; raise NewtonFailure if not.
 
-        ``reference_norm``: residual scale of the problem; convergence is reached when the residual is
-        below ``tolerance * max(initial residual, reference_norm)``.
+        Parameters
+        ----------
+        gf : ngsolve.GridFunction
+            Initial guess; holds the solution on return.
+        label : str
+            Names the solve in messages.
+        reference_norm : float
+            Residual scale of the problem: the residual test is met when the residual is below
+            ``tolerance * max(initial residual, reference_norm)`` (or stagnates at round-off).
+        update_tolerance : dict of str to float, optional
+            Absolute tolerance per field (the field's internal units, max norm over its dofs). When
+            given, the solve also ends when the estimated remaining error theta / (1 - theta) |du_f|
+            of the updated iterate is below ``update_tolerance[f]`` in every field named (theta: the
+            contraction rate of the updates, see :class:`_Contraction`: unknown after each
+            factorisation, carried over between calls with the same one; fields not named are not
+            measured).
         """
         stats = NewtonStats()
         u = gf.vec
         res, trial_res, du, trial = (u.CreateVector() for _ in range(4))
+        ranges = self._update_ranges(update_tolerance) if update_tolerance else []
         norm = self._residual(u, res, stats)
         stats.residuals.append(norm)
         target = self.tolerance * max(norm, reference_norm)
-        roundoff = False
+        rate = _Contraction(self._theta if self.inverse is not None else 1.0)
         while norm > target or not math.isfinite(norm):
             if stats.iterations >= self.max_iterations or not math.isfinite(norm):
                 break
             fresh = self.inverse is None
             if fresh:
                 self._refresh(u, stats)
+                rate.restart()
             t0 = time.perf_counter()
             du.data = self.inverse * res
             stats.time_solve += time.perf_counter() - t0
+            if ranges:
+                size = self._weighted(du, ranges)
+                theta = rate.estimate(size)
+                # theta / (1 - theta) |du|: the geometric tail of the remaining updates, the error
+                # after this one; accepted without evaluating its residual
+                if theta < 1.0 and theta / (1.0 - theta) * size <= 1.0:
+                    u.data = u - du
+                    stats.iterations += 1
+                    stats.criterion = "update"
+                    break
             step, accepted = 1.0, False
             while step >= 1 / 64:
                 trial.data = u - step * du
@@ -164,27 +294,34 @@ class NewtonSolver:
                     break
                 self.invalidate()
                 continue
+            if step < 1.0:
+                rate.restart(rate.theta)  # a damped step tells nothing about the full step's contraction
             contraction = trial_norm / norm
             u.data = trial
-            res.data = trial_res
+            res, trial_res = trial_res, res  # no copy
             norm = trial_norm
             stats.residuals.append(norm)
             if contraction > 0.5 and norm <= self._roundoff_floor(u):
                 # stagnating at the round-off level of evaluating the residual: nothing left to reduce
                 # (the floor alone is pessimistic, so a still-contracting iteration goes on)
-                roundoff = True
+                stats.criterion = "round-off"
                 break
             if not self.reuse_jacobian or contraction > self.slow_contraction:
-                self.invalidate()
-        stats.converged = norm <= target or roundoff
+                self.invalidate()  # the next iteration refreshes
+        if not stats.criterion and norm <= target:
+            stats.criterion = "residual"
+        stats.converged = bool(stats.criterion)
         self._accumulate(stats)
         if not stats.converged:
             self.invalidate()
+            self._factor = self._factored = None  # a retry starts from a fresh analysis too
             raise NewtonFailure(f"Newton did not converge{' at ' + label if label else ''} after "
                                 f"{stats.iterations} iterations: residual {norm:.3e}, target {target:.3e}",
                                 self.field_residuals(u), stats)
-        log.debug("%s: %d iterations, %d factorisations, residual %.2e", label, stats.iterations,
-                  stats.factorizations, norm)
+        if self.inverse is not None:
+            self._theta = rate.theta
+        log.debug("%s: %d iterations, %d factorisations, residual %.2e (%s test)", label, stats.iterations,
+                  stats.factorizations, norm, stats.criterion)
         return stats
 
     def _accumulate(self, stats: NewtonStats) -> None:

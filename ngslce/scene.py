@@ -253,11 +253,13 @@ class Solver:
                             "umfpack; the one used is recorded)", choices=LINEAR_SOLVERS)
     newton_tolerance: float = parameter(1e-10, "-", "relative residual reduction that ends Newton", gt=0,
                                         lt=1)
-    # 0.05: the Newton error of a step then costs at most 5 % of the step's error budget. Good codes
-    # use 0.03-0.1 (RADAU5: min(0.03, sqrt(rtol)); CVODE: 0.1, in an RMS norm, looser than our max
-    # norm); on the submerged paper scene 0.05 gives 3 iterations per step and a tip 1e-5 (relative)
-    # off the tightly converged one (studies/benchmarks/fsi_step.py).
-    newton_step_fraction: float = parameter(0.05, "-", "transient steps: Newton also ends when its estimated "
+    # 0.1: the Newton error of a step then costs at most a tenth of the step's error budget. Good codes
+    # use 0.03-0.1 (RADAU5: min(0.03, sqrt(rtol)) with a fresh Jacobian nearly every step; CVODE: 0.1).
+    # Our estimate is conservative: measured true errors were at most 0.66 of it (tests/test_newton.py;
+    # the submerged paper scene), so the Newton error stays below 7 % of the step's tolerance. On that
+    # scene 0.1 takes 3.0 iterations per step (0.05: 3.5; 0.2: 2.8) and leaves the tip 4e-6 (relative)
+    # off the tightly converged one after 30 steps (studies/benchmarks/fsi_step.py).
+    newton_step_fraction: float = parameter(0.1, "-", "transient steps: Newton also ends when its estimated "
                                             "remaining error is below this fraction of time.tolerance (per "
                                             "field, as the step-size control weighs it); 0: residual test "
                                             "only", ge=0, lt=1)

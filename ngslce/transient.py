@@ -1,7 +1,8 @@
 """The time loop: generalized-alpha steps with error-controlled step size, rejection and retry.
 
 Each step solves the coupled residual at the alpha levels with (quasi-)Newton, reusing the factorised
-Jacobian while the step size is unchanged. The local error is estimated from the difference between the
+Jacobian while the step size stays near the one it was built at, to a fraction of the step's error
+tolerance (``solver.newton_step_fraction``). The local error is estimated from the difference between the
 converged state and an explicit second-order predictor built from the last two rates (Milne's device;
 the factor 1/6 is the trapezoidal rule's, an indicator rather than an exact constant), per field in the
 max norm relative to the field's size: ``|e_f| / (tol * (scale_f + |U_f|))`` with a characteristic
@@ -116,6 +117,12 @@ class TransientSolver:
             form += kinematics
         self.newton = NewtonSolver(form, model.product, model.solver_name, scene.solver.newton_tolerance,
                                    scene.solver.max_iterations, reuse_jacobian=scene.solver.reuse_jacobian)
+        #: Newton's update test: the fields the step-size control measures (as in _error), each to
+        #: newton_step_fraction of the step's tolerance there; 0 switches it off (residual test only)
+        self.newton_step_fraction = scene.solver.newton_step_fraction
+        skipped = getattr(model, "unmeasured_fields", ())
+        self._newton_fields = [name for name, order in self.view.orders.items()
+                               if order != 0 and not name.endswith(COMPANION_SUFFIX) and name not in skipped]
         self.time = 0.0
         self.dt = units.to_internal(ts.dt_initial, "time")
         self.dt_min = units.to_internal(ts.dt_min, "time")
@@ -224,27 +231,44 @@ class TransientSolver:
         """Advance by one accepted step (retrying smaller ones as needed)."""
         rejected = 0
         t0 = time.perf_counter()
+        update_tolerance = None
+        if self.newton_step_fraction > 0:
+            # the step's own error scale per field, tol * (scale_f + |U_f|), taken at U_n
+            product = self.model.product
+            update_tolerance = {name: self.newton_step_fraction * self.tolerance
+                                * (self.scales[name] + _max_abs(self.view.prev.vec[product.dof_range(name)]))
+                                for name in self._newton_fields}
         while True:
             # a python float: numpy.float64 * BaseVector silently yields a numpy array, not an expression
             dt = self.dt = float(self.dt)
             if dt < self.dt_min:
                 raise StepSizeUnderflow(f"time step {units.to_si(dt, 'time'):.3e} s fell below time.dt_min "
                                         f"at t = {units.to_si(self.time, 'time'):.6f} s")
-            if self._dt_used_by_jacobian != dt:
-                self.newton.invalidate()  # the Jacobian carries 1/dt terms
-                self._dt_used_by_jacobian = dt
+            # The Jacobian carries the mass terms ~ 1/dt. Built at dt_J and used at dt it is a
+            # quasi-Newton matrix whose contraction rate on mass-dominated modes is |1 - dt_J / dt|:
+            # keep it while that stays within the solver's own refresh threshold (slow_contraction,
+            # 0.25: dt/dt_J in [0.8, 1.33]), else refactorise now rather than after a wasted iteration.
+            built = self._dt_used_by_jacobian
+            if built is None or abs(1.0 - built / dt) > self.newton.slow_contraction:
+                self.newton.invalidate()
+            elif dt != self.last_dt:
+                self.newton.forget_contraction()  # its rate was measured at the old dt
             self.view.dt.Set(dt)
             self.model.set_time(self.time + dt)
             self._predict(dt)
             try:
-                stats = self.newton.solve(self.model.state, label=f"t = {units.to_si(self.time + dt, 'time'):.6f} s")
+                stats = self.newton.solve(self.model.state, label=f"t = {units.to_si(self.time + dt, 'time'):.6f} s",
+                                          update_tolerance=update_tolerance)
             except NewtonFailure as err:
+                self._dt_used_by_jacobian = None  # the solver dropped its factorisation
                 self.model.state.vec.data = self.view.prev.vec
                 self.dt = dt / 2
                 rejected += 1
                 self.stats.rejected += 1
                 log.info("step %.3e s failed (%s); retrying with half", units.to_si(dt, "time"), err)
                 continue
+            if stats.factorizations:
+                self._dt_used_by_jacobian = dt  # refactorised during this solve, at this dt
             error = self._error(dt) if self.adaptive else 0.0
             if self.adaptive and error > 1.0:
                 self.model.state.vec.data = self.view.prev.vec

@@ -164,7 +164,9 @@ checkpoint_steps = 5
 
 def test_restart_continues_the_run_exactly(tmp_path, monkeypatch):
     """A run interrupted after 23 steps and restarted from its checkpoint equals the uninterrupted run."""
-    scene = loads_scene(DRY.format(end=0.02))
+    # Newton to its residual test (round-off): with the update test (solver.newton_step_fraction) a
+    # step's result depends, within that tolerance, on the reused Jacobian, which no checkpoint holds
+    scene = loads_scene(DRY.format(end=0.02) + "[solver]\nnewton_step_fraction = 0.0\n")
     full = read_results(run_scene(scene, tmp_path / "full.h5", progress=False))["timeseries"]
 
     original, calls = TransientSolver.step, []

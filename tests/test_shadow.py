@@ -85,7 +85,11 @@ def absorbed_energy(dt, end=40.0):
     angle = -80.0
     center = 9.0e-3 - math.tan(math.radians(angle)) * 12.47e-3  # the central ray crosses x_front at 9 mm
     model = Model(loads_scene(f"[mesh]\nbeam_elements_along = 12\n[heat]\n[light]\ndirection_deg = {angle}\n"
-                              f"center_height = {center}\n[analysis]\nkind = 'transient'\n[time]\nadaptive = false\n"))
+                              f"center_height = {center}\n[analysis]\nkind = 'transient'\n[time]\nadaptive = false\n"
+                              # Newton to its residual tolerance: the test isolates the lag's error (the
+                              # default update test leaves ~1e-4 of the step per step, as large as the
+                              # differences measured here at dt = 0.125 ms)
+                              "[solver]\nnewton_step_fraction = 0\n"))
     solver = TransientSolver(model)
     solver.dt = dt
     solver.initialize()

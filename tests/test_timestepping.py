@@ -34,7 +34,8 @@ class Oscillator:
         self.scene = SimpleNamespace(
             time=SimpleNamespace(rho_inf=rho_inf, dt_initial=dt * 1e-3, dt_min=1e-12, dt_max=1.0,
                                  tolerance=1e-4, adaptive=adaptive),
-            solver=SimpleNamespace(newton_tolerance=1e-12, max_iterations=5, reuse_jacobian=True))
+            solver=SimpleNamespace(newton_tolerance=1e-12, max_iterations=5, reuse_jacobian=True,
+                                   newton_step_fraction=0.05))
 
     def residual_form(self, view):
         form = ng.BilinearForm(self.product.space, symmetric=False)
