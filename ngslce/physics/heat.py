@@ -82,6 +82,9 @@ class Heat:
         if self.source is not None:
             # Q decays over d_r = 5 um, a fraction of an element: integrate it with a higher rule
             form += -volume * self.source(view) * theta * ng.dx("beam", bonus_intorder=8)
+        # the volume terms compiled (measured on the paper's tank: the source's residual 24 -> 7 ms);
+        # the boundary term below is not compilable (its gradient is a BoundaryFromVolumeCF)
+        form = form.Compile()
         if self.h > 0:
             stretch = 1.0
             if "d" in view:
