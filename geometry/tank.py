@@ -94,6 +94,26 @@ def _polygon_area(points: np.ndarray) -> float:
     return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
 
 
+def _crosses_itself(polygon: np.ndarray) -> bool:
+    """Whether two non-adjacent sides of a closed polygon intersect (O(n^2); n ~ 60 beam nodes)."""
+    a, b = polygon, np.roll(polygon, -1, axis=0)
+    n = len(polygon)
+
+    def orient(p, q, r):
+        return np.sign((q[..., 0] - p[..., 0]) * (r[..., 1] - p[..., 1])
+                       - (q[..., 1] - p[..., 1]) * (r[..., 0] - p[..., 0]))
+
+    for i in range(n):
+        j = np.arange(i + 2, n if i > 0 else n - 1)  # sides that share no corner with side i
+        if len(j) == 0:
+            continue
+        d1, d2 = orient(a[i], b[i], a[j]), orient(a[i], b[i], b[j])
+        d3, d4 = orient(a[j], b[j], a[i]), orient(a[j], b[j], b[i])
+        if np.any((d1 * d2 < 0) & (d3 * d4 < 0)):
+            return True
+    return False
+
+
 def fluid_netgen_mesh_around(width: float, height: float, outline: np.ndarray, h_beam: float, h_max: float,
                              grading: float) -> NetgenMesh:
     """Netgen triangles of the tank minus a polygonal beam outline, with no nodes added on the outline.
@@ -103,11 +123,12 @@ def fluid_netgen_mesh_around(width: float, height: float, outline: np.ndarray, h
     fluid's interface nodes are exactly the beam's; ``h_beam`` sets the element size next to it.
     """
     outline = np.asarray(outline, float)
-    if _polygon_area(outline) <= 0:
-        raise MeshingError("the beam's current outline is not a counter-clockwise polygon (it crosses itself?)")
-    if outline[:, 0].min() <= 0 or outline[:, 0].max() >= width or outline[:, 1].min() <= 0 \
-            or outline[:, 1].max() >= height:
-        raise MeshingError("the beam's current outline leaves the tank")
+    if _polygon_area(outline) <= 0 or _crosses_itself(outline):
+        raise MeshingError("the beam's current outline crosses itself (the beam has folded onto itself)")
+    margin = 0.5 * h_beam  # room for at least one layer of water between the beam and a wall
+    if outline[:, 0].min() <= margin or outline[:, 0].max() >= width - margin or outline[:, 1].min() <= margin \
+            or outline[:, 1].max() >= height - margin:
+        raise MeshingError(f"the beam's current outline comes within {margin:g} mm of the tank's walls")
     wp = occ.WorkPlane()
     wp.MoveTo(*outline[0])
     for point in outline[1:]:

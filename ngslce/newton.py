@@ -138,12 +138,14 @@ class NewtonSolver:
     """
 
     def __init__(self, form, product, solver: str, tolerance: float = 1e-9, max_iterations: int = 25,
-                 reuse_jacobian: bool = True, slow_contraction: float = 0.25, max_growth: float = 10.0):
+                 reuse_jacobian: bool = True, slow_contraction: float = 0.25, max_growth: float = 10.0,
+                 freedofs=None):
         self.form, self.product, self.solver = form, product, solver
         self.tolerance, self.max_iterations = tolerance, max_iterations
         self.reuse_jacobian, self.slow_contraction = reuse_jacobian, slow_contraction
         self.max_growth = max_growth
-        self.freedofs = product.space.FreeDofs()
+        # the unknowns solved for (default: the space's free dofs; a subset, e.g. the mesh rows)
+        self.freedofs = product.space.FreeDofs() if freedofs is None else freedofs
         self.projector = ng.Projector(self.freedofs, True)
         self.inverse = None
         self.matrix_norm = 0.0

@@ -145,6 +145,12 @@ class StateTransfer:
         # the old mesh with its vertices at their current positions, and the old space on it
         moved = vertex_positions(old.mesh) + vertex_displacements(old)
         arrays = old.mesh_arrays if old.mesh_arrays is not None else mesh_arrays(old.mesh.ngmesh)
+        inverted = _inverted_triangles(arrays, moved)
+        if inverted:
+            # the straight copy misplaces the sample points there (the water's fields get a spatial
+            # error there); remeshing earlier (a higher remesh_min_det) avoids it
+            log.warning("remeshing: %d triangles of the old mesh are inverted when straightened at the current "
+                        "positions; the water's fields are sampled approximately there", inverted)
         self.moved_mesh = ng.Mesh(mesh_from_arrays(arrays, moved))
         self.moved_product = build_space(self.moved_mesh, list(old.product.requests.values()))
         same = self.moved_product.space.ndof == old.product.space.ndof and all(
@@ -172,6 +178,34 @@ class StateTransfer:
         return data.copy()
 
 
+def _inverted_triangles(arrays: dict, points: np.ndarray) -> int:
+    """How many triangles of a mesh's arrays have non-positive area at ``points``."""
+    count = 0
+    for elements in arrays["volumes"].values():
+        el = np.asarray(elements)
+        if el.shape[1] != 3:
+            continue
+        a, b, c = points[el[:, 0]], points[el[:, 1]], points[el[:, 2]]
+        area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+        count += int(np.sum(area <= 0))
+    return count
+
+
+def relax_mesh(model) -> int:
+    """Solve the mesh equation for the water's interior d, everything else fixed; returns its Newton
+    iterations. After a transfer the water's d is 0 but the interface carries the beam's curvature: the
+    carried state satisfies the mesh equation only after this (else the first step's d jumps by a
+    dt-independent amount, which the step-size control would read as a local error)."""
+    from .fields import FieldView
+    from .newton import NewtonSolver
+
+    scene = model.scene
+    newton = NewtonSolver(model.residual_form(FieldView(model.product)), model.product, model.solver_name,
+                          scene.solver.newton_tolerance, scene.solver.max_iterations, reuse_jacobian=False,
+                          freedofs=model.static_rows)
+    return newton.solve(model.state, label="mesh relaxation after a remesh").iterations
+
+
 def remesh_model(model):
     """A new :class:`~ngslce.simulation.Model` on a fresh mesh around the current beam, its state
     transferred; returns (new model, the transfer for further vectors, seconds taken)."""
@@ -181,6 +215,7 @@ def remesh_model(model):
     new = Model(model.scene, remeshed=new_mesh_around_current_beam(model))
     transfer = StateTransfer(model, new)
     new.state.vec.FV().NumPy()[:] = transfer(model.state.vec, "state")
+    relax_mesh(new)
     new.update_shadow()
     seconds = time.perf_counter() - t0
     log.info("remesh %d: %d elements, %d dofs, min det %.3f (%.2f s)", new.remesh_count, new.mesh.ne,

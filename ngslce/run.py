@@ -44,9 +44,14 @@ def _progress(total: float, desc: str, enabled: bool):
 
 def _record_static(results: ResultsFile, model, outline_ref, progress: bool):
     bar = _progress(1.0, "load", progress)
+    recorded = {"remeshes": 0}
 
     def observer(load, result):
         current = result.model  # a new model after a remesh of the water
+        for load_r, before, after, dofs, seconds in result.remeshes[recorded["remeshes"]:]:
+            results.append("remeshes", units={"min_det_before": "-", "min_det_after": "-", "seconds": "s"},
+                           load=load_r, min_det_before=before, min_det_after=after, dofs=dofs, seconds=seconds)
+        recorded["remeshes"] = len(result.remeshes)
         results.append("static", units={"tip_displacement": "m", "outline": "m"}, load=load,
                        tip_displacement=tip_displacement_si(current),
                        newton_iterations=result.iterations[-1],
@@ -59,9 +64,6 @@ def _record_static(results: ResultsFile, model, outline_ref, progress: bool):
         bar.close()
     results.set_attrs("static", factorizations=result.factorizations, wall_time_s=result.wall_time,
                       remeshes=len(result.remeshes))
-    for load, before, after, dofs, seconds in result.remeshes:
-        results.append("remeshes", units={"min_det_before": "-", "min_det_after": "-", "seconds": "s"},
-                       load=load, min_det_before=before, min_det_after=after, dofs=dofs, seconds=seconds)
     if model.actuation is not None:
         tip = np.array(model.actuation.exact_tip(model.grid.length))
         results.set("static", "exact_arc_tip_displacement", units.to_si(tip, "length"), "m")

@@ -196,8 +196,10 @@ class MeshMotion:
     bulk: float = parameter(1.0, "-", "artificial bulk modulus kappa", ge=0)
     stiffening: str = parameter("inverse-area", "-", "scaling of the stiffness by element size",
                                 choices=("none", "inverse-area"))
-    remesh_min_det: float = parameter(0.15, "-", "remesh when min det of the ALE map falls below this",
-                                      ge=0, lt=1)
+    # 0.3: the water's fields are sampled on the old mesh straightened at the current positions; below
+    # ~0.15 some of its triangles invert there (15 mm beam at 105 deg, min det 0.11: 6 of 939)
+    remesh_min_det: float = parameter(0.3, "-", "remesh when min det of the ALE map falls below this "
+                                      "(0: never)", ge=0, lt=1)
 
 
 @dataclass(frozen=True)
@@ -399,6 +401,10 @@ def _check_scene(scene: Scene) -> None:
         raise SceneError("mesh_motion", "moves the fluid mesh, but there is no [fluid]")
     if scene.solid.clamp == "exact-arc" and (scene.actuation is None or scene.actuation.kind != "arc"):
         raise SceneError("solid.clamp", "'exact-arc' needs [actuation] with kind = 'arc'")
+    if scene.solid.clamp == "exact-arc" and scene.mesh_motion is not None and scene.mesh_motion.remesh_min_det > 0:
+        # the arc is prescribed on the material clamp; a remesh moves the computational reference
+        raise SceneError("mesh_motion.remesh_min_det", "must be 0 with solid.clamp = 'exact-arc' (remeshing "
+                         "keeps only the physical clamp)")
     if scene.light is not None:
         # the sheet's central ray leaves the left wall (x = 0) at center_height; it must cross the tank
         slope = math.tan(math.radians(scene.light.direction_deg))

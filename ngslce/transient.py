@@ -18,6 +18,7 @@ import time
 from dataclasses import dataclass, field
 
 import ngsolve as ng
+import numpy as np
 
 from . import units
 from .fields import FieldView
@@ -26,11 +27,6 @@ from .newton import NewtonFailure, NewtonSolver
 from .timestepping import COMPANION_SUFFIX, AlphaView
 
 log = logging.getLogger(__name__)
-
-
-def _max_abs(vec) -> float:
-    """Max norm of an NGSolve vector (slice)."""
-    return float(abs(vec.FV().NumPy()).max()) if len(vec) else 0.0
 
 
 class StepSizeUnderflow(RuntimeError):
@@ -120,9 +116,6 @@ class TransientSolver:
         #: Newton's update test: the fields the step-size control measures (as in _error), each to
         #: newton_step_fraction of the step's tolerance there; 0 switches it off (residual test only)
         self.newton_step_fraction = scene.solver.newton_step_fraction
-        skipped = getattr(model, "unmeasured_fields", ())
-        self._newton_fields = [name for name, order in self.view.orders.items()
-                               if order != 0 and not name.endswith(COMPANION_SUFFIX) and name not in skipped]
         self.time = 0.0
         self.dt = units.to_internal(ts.dt_initial, "time")
         self.dt_min = units.to_internal(ts.dt_min, "time")
@@ -136,6 +129,43 @@ class TransientSolver:
         self.time_shadow = 0.0
         #: one dict per remesh of the water (time, quality before/after, sizes, seconds), see remesh()
         self.remeshes = []
+        #: set when remeshing stopped helping (a fresh mesh degraded within a step) or failed
+        self.remeshing_stopped = False
+        self._closing = False  # the step to come ends a call of advance_to
+        self._measured = self._measured_dofs()
+        self._newton_fields = list(self._measured)  # Newton's update test: the fields _error measures
+        # a field's size is measured from the material configuration: after a remesh d starts from the
+        # current reference, and its (much smaller) remainder would tighten the tolerance on d
+        frame = getattr(model, "frame", None)  # (a model without a beam has none)
+        self._size_offset = {"d": 0.0 if frame is None or frame.identity else
+                             float(np.abs(frame.node_positions - model.grid.points()).max())}
+
+    def _measured_dofs(self) -> dict:
+        """The dof indices whose local error the step-size control measures, per field.
+
+        Not measured: algebraic fields (no local error of their own), companion velocities (the rate of
+        a displacement whose error is measured; their stiff, damped high modes would otherwise dictate
+        the step), fields the model names as unmeasured (the shared velocity v with a fluid), and the
+        mesh equation's rows (the water's interior d follows the interface algebraically; it is not a
+        physical unknown).
+        """
+        product = self.model.product
+        skipped = getattr(self.model, "unmeasured_fields", ())
+        rows = getattr(self.model, "static_rows", None)
+        mesh_rows = set() if rows is None else {i for i in range(len(rows)) if rows[i]}
+        out = {}
+        for name, order in self.view.orders.items():
+            if order == 0 or name.endswith(COMPANION_SUFFIX) or name in skipped:
+                continue
+            rng = product.dof_range(name)
+            idx = np.array([i for i in range(rng.start, rng.stop) if i not in mesh_rows], dtype=np.int64)
+            if len(idx):
+                out[name] = idx
+        return out
+
+    def _size(self, name: str, values: np.ndarray) -> float:
+        """max |U_f| over a field's measured dofs, from the material configuration."""
+        return float(np.abs(values[self._measured[name]]).max()) + self._size_offset.get(name, 0.0)
 
     # ------------------------------------------------------------------ start
     def initialize(self) -> None:
@@ -193,26 +223,17 @@ class TransientSolver:
         """Weighted local-error indicator of the converged step (<= 1: acceptable)."""
         if self.last_dt is None:
             return 0.0  # no history for the predictor on the first step
-        view, product = self.view, self.model.product
+        view = self.view
         second = (view.prev_rate.vec - self.older_rate.vec)
         pred = view.prev.vec.CreateVector()
         pred.data = view.prev.vec + dt * view.prev_rate.vec + (0.5 * dt * dt / self.last_dt) * second
         diff = pred.CreateVector()
         diff.data = self.model.state.vec - pred
+        diff_values, state = diff.FV().NumPy(), self.model.state.vec.FV().NumPy()
         worst = 0.0
-        skipped = getattr(self.model, "unmeasured_fields", ())
-        for name, order in view.orders.items():
-            if order == 0 or name.endswith(COMPANION_SUFFIX) or name in skipped:
-                # algebraic fields have no local error of their own; a companion velocity is the
-                # rate of its displacement, whose error is measured (its stiff, damped high modes
-                # would otherwise dictate the step); so is a velocity the model names as unmeasured
-                continue
-            rng = product.dof_range(name)
-            if rng.stop == rng.start:
-                continue
-            err = _max_abs(diff[rng]) / 6.0
-            size = _max_abs(self.model.state.vec[rng])
-            worst = max(worst, err / (self.tolerance * (self.scales[name] + size)))
+        for name, idx in self._measured.items():  # see _measured_dofs
+            err = float(np.abs(diff_values[idx]).max()) / 6.0
+            worst = max(worst, err / (self.tolerance * (self.scales[name] + self._size(name, state))))
         return worst
 
     def _accept(self, dt: float) -> None:
@@ -234,14 +255,14 @@ class TransientSolver:
         update_tolerance = None
         if self.newton_step_fraction > 0:
             # the step's own error scale per field, tol * (scale_f + |U_f|), taken at U_n
-            product = self.model.product
+            previous = self.view.prev.vec.FV().NumPy()
             update_tolerance = {name: self.newton_step_fraction * self.tolerance
-                                * (self.scales[name] + _max_abs(self.view.prev.vec[product.dof_range(name)]))
+                                * (self.scales[name] + self._size(name, previous))
                                 for name in self._newton_fields}
         while True:
             # a python float: numpy.float64 * BaseVector silently yields a numpy array, not an expression
             dt = self.dt = float(self.dt)
-            if dt < self.dt_min:
+            if dt < self.dt_min and not (self._closing and rejected == 0):
                 raise StepSizeUnderflow(f"time step {units.to_si(dt, 'time'):.3e} s fell below time.dt_min "
                                         f"at t = {units.to_si(self.time, 'time'):.6f} s")
             # The Jacobian carries the mass terms ~ 1/dt. Built at dt_J and used at dt it is a
@@ -293,54 +314,74 @@ class TransientSolver:
         """Step until ``end_time`` (internal units); ``observer(solver, record)`` after each step.
 
         With a fluid, a step after which the ALE map's quality (min det of I + grad d) is below
-        ``mesh_motion.remesh_min_det`` is followed by :meth:`remesh` before the observer sees it.
+        ``mesh_motion.remesh_min_det`` is followed by :meth:`remesh` before the observer sees it
+        (not after the last step, and no more once remeshing has stopped helping, see :meth:`remesh`).
         """
         from .statics import remesh_threshold
 
         threshold = remesh_threshold(self.model)
         while self.time < end_time - 1e-12 * max(1.0, end_time):
-            self.dt = min(self.dt, end_time - self.time) if end_time - self.time < 1.5 * self.dt else self.dt
+            remaining = end_time - self.time
+            # the last step ends exactly at end_time (it may be shorter than dt_min: not an underflow)
+            self._closing = remaining < 1.5 * self.dt
+            if self._closing:
+                self.dt = min(self.dt, remaining)
             record = self.step()
-            if threshold > 0 and self.model.mesh_min_det() < threshold:
-                if self.remeshes and self.remeshes[-1]["step"] == len(self.stats.steps) - 1:
-                    # the mesh made one step ago is already below the threshold: a new one would not
-                    # last longer (e.g. water squeezed between the beam and a wall); go on with it
-                    log.warning("t = %.6f s: min det %.3f below mesh_motion.remesh_min_det = %g right after "
-                                "a remesh; not remeshing again", units.to_si(self.time, "time"),
-                                self.model.mesh_min_det(), threshold)
-                else:
-                    self.remesh()
+            self._closing = False
+            finished = self.time >= end_time - 1e-12 * max(1.0, end_time)
+            if threshold > 0 and not finished and not self.remeshing_stopped:
+                quality = self.model.mesh_min_det()
+                if quality < threshold:
+                    if self.remeshes and self.remeshes[-1]["step"] == len(self.stats.steps) - 1:
+                        # the mesh made one step ago is already below the threshold: new ones would
+                        # not last longer (e.g. water squeezed between the beam and a wall)
+                        self.remeshing_stopped = True
+                        log.warning("t = %.6f s: min det %.3f below mesh_motion.remesh_min_det = %g one step "
+                                    "after a remesh; remeshing stops, the run goes on with this mesh",
+                                    units.to_si(self.time, "time"), quality, threshold)
+                    else:
+                        self.remesh()
             if observer is not None:
                 observer(self, record)
 
     # ------------------------------------------------------------------ remeshing
-    def remesh(self) -> dict:
+    def remesh(self) -> dict | None:
         """Mesh the water anew around the current beam (:mod:`ngslce.remesh`) and go on from there.
 
-        The state and the integrator's history (rates of the last two steps) are carried over, so the
-        next step is an ordinary one: same dt, same predictor, same error control. Returns the record
-        appended to :attr:`remeshes`.
+        The state (with the mesh equation solved on the new mesh) and the integrator's history (the
+        rates of the last two steps) are carried over, so the next step is an ordinary one: same dt,
+        same predictor, same error control. Returns the record appended to :attr:`remeshes`, or None
+        if Netgen could not mesh the water (the run goes on with the old mesh, which is still valid,
+        and remeshing stops).
         """
+        from .geometry import MeshingError
         from .remesh import remesh_model
 
         t0 = time.perf_counter()
         before = self.model.mesh_min_det()
-        new, transfer, _ = remesh_model(self.model)
-        vectors = {"prev": transfer(self.view.prev.vec, "state"),
+        try:
+            new, transfer, _ = remesh_model(self.model)
+        except MeshingError as err:
+            self.remeshing_stopped = True
+            log.warning("t = %.6f s: remeshing failed (%s); the run goes on with the old mesh (min det %.3f)",
+                        units.to_si(self.time, "time"), err, before)
+            return None
+        vectors = {"prev": new.state.vec.FV().NumPy().copy(),  # transferred, mesh equation solved
                    "prev_rate": transfer(self.view.prev_rate.vec, "rate"),
                    "prev_accel": transfer(self.view.prev_accel.vec, "rate"),
                    "older_rate": transfer(self.older_rate.vec, "rate")}
-        carried = {key: getattr(self, key) for key in ("time", "dt", "last_dt", "stats", "time_shadow",
-                                                       "remeshes")}
-        total = self.newton.total
-        self.__init__(new)  # the forms, the view and the Newton solver on the new product space
-        self.__dict__.update(carried)
-        self.newton.total = total
-        for gf, key in ((self.view.prev, "prev"), (self.view.prev_rate, "prev_rate"),
-                        (self.view.prev_accel, "prev_accel"), (self.older_rate, "older_rate")):
+        # build the solver for the new model completely, then take it over in one go (an interrupt in
+        # between leaves this solver on the old model, consistent)
+        fresh = TransientSolver(new)
+        for gf, key in ((fresh.view.prev, "prev"), (fresh.view.prev_rate, "prev_rate"),
+                        (fresh.view.prev_accel, "prev_accel"), (fresh.older_rate, "older_rate")):
             gf.vec.FV().NumPy()[:] = vectors[key]
-        self.model.state.vec.data = self.view.prev.vec
-        self.model.set_time(self.time)
+        fresh.model.state.vec.data = fresh.view.prev.vec
+        for key in ("time", "dt", "last_dt", "stats", "time_shadow", "remeshes"):
+            setattr(fresh, key, getattr(self, key))
+        fresh.newton.total = self.newton.total
+        fresh.model.set_time(self.time)
+        self.__dict__.update(fresh.__dict__)
         record = {"time": units.to_si(self.time, "time"), "min_det_before": before,
                   "min_det_after": self.model.mesh_min_det(), "dofs": self.model.product.space.ndof,
                   "elements": self.model.mesh.ne, "step": len(self.stats.steps),

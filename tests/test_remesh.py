@@ -67,11 +67,10 @@ def test_remesh_of_an_equilibrium_keeps_the_beam_exactly(bent_90):
     # measured 7e-15 to 6e-11, the larger where a sample on an element edge is located in the neighbour)
     assert np.abs(new.current_positions(ref) - old.current_positions(ref)).max() < 1e-9
     assert new.remesh_count == 1 and new.mesh.ne != old.mesh.ne
-    # the beam's momentum (rows of v) and incompressibility (p) stay in equilibrium to round-off; only
-    # the water's mesh rows (d) see the fresh fluid mesh (d = 0 inside the water)
+    # the beam's momentum (rows of v) and incompressibility (p) stay in equilibrium to round-off, and
+    # the mesh equation has been solved on the fresh fluid mesh (remesh.relax_mesh)
     assert residual_old["v"] < 1e-11 and residual_new["v"] < 1e-11
-    assert residual_new["p"] < 1e-12
-    assert residual_new["d"] > 1e-6
+    assert residual_new["p"] < 1e-12 and residual_new["d"] < 1e-9
     # the frame's material coordinates are exact: X at the located material points is the point itself
     points = np.array([[12.5, 8.5], [12.49, 10.0], [12.52, 13.9]])
     X = np.asarray(new.frame.X(new.frame.locate(points))).reshape(-1, 2)
@@ -122,6 +121,10 @@ def test_15mm_beam_bent_to_150_degrees_completes_with_remeshing():
 
 
 def test_remeshing_refuses_the_exact_arc_clamp():
+    from ngslce.scene import SceneError
+
+    with pytest.raises(SceneError, match="mesh_motion.remesh_min_det"):
+        arc_scene(6.0, 30.0, extra="[solid]\nclamp = 'exact-arc'")
     model = Model(arc_scene(6.0, 30.0, remesh_min_det=0.0, extra="[solid]\nclamp = 'exact-arc'"))
     with pytest.raises(ValueError, match="exact-arc"):
         remesh_model(model)
@@ -208,3 +211,23 @@ def test_a_run_that_needs_several_remeshes_completes(tmp_path):
     longer = scene.replace(analysis=dataclasses.replace(scene.analysis, end_time=11e-3))
     again = read_results(run_scene(longer, tmp_path / "remesh.h5", progress=False, restart_from=out))
     assert again["timeseries"]["time"][-1] == pytest.approx(11e-3)
+
+
+def test_adaptive_steps_go_on_across_a_remesh():
+    """The error control measures the beam, not the water's mesh rows, and the carried state solves the
+    mesh equation: after a remesh the step size stays what it was (with neither, dt collapsed to
+    dt_min within a step: the water's d jumped by a dt-independent amount)."""
+    from ngslce.transient import TransientSolver
+
+    scene = lit_scene(1e-4, 40, along=12, fluid_h_max=4e-3)
+    scene = scene.replace(time=dataclasses.replace(scene.time, adaptive=True, dt_min=1e-7))
+    solver = TransientSolver(Model(scene))
+    with ng.TaskManager():
+        solver.initialize()
+        while solver.time < 3.0:  # ms
+            solver.step()
+        before = [solver.step().dt for _ in range(4)]
+        solver.remesh()
+        after = [solver.step().dt for _ in range(4)]
+    print(f"\ndt before the remesh {before}, after {after} ms")
+    assert min(after) > 0.5 * min(before)

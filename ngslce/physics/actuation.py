@@ -52,6 +52,8 @@ class PrescribedStretch:
 
     def exact_arc_displacement(self, load: float = 1.0):
         """Displacement CoefficientFunction of the exact arc at ``load`` times the curvature."""
+        if self.frame is not None and not self.frame.identity:
+            raise ValueError("the exact arc's displacement is written on the material mesh; not after a remesh")
         kappa = load * self.curvature
         X1, X2 = self.across(), ng.y - self.origin[1]
         if abs(kappa) < 1e-14:

@@ -153,7 +153,7 @@ class Elasticity:
         """F with respect to the material configuration, from the computational grad d."""
         return ng.Id(2) + grad_d if self.frame is None else self.frame.deformation_gradient(grad_d)
 
-    def _dx(self, **kwargs):
+    def _material_measure(self, **kwargs):
         """The material volume element dX on the beam, and its density dX/dx_r."""
         return ng.dx(self.region, **kwargs), (1.0 if self.frame is None else self.frame.volume)
 
@@ -167,7 +167,7 @@ class Elasticity:
 
     def residual(self, view: FieldView):
         """The weak residual of the beam's momentum balance, kinematics (FSI) and constraint."""
-        dx, volume = self._dx(bonus_intorder=1)
+        dx, volume = self._material_measure(bonus_intorder=1)
         if self.velocity is None:
             w, inertia = view.test(self.displacement), view.acceleration(self.displacement)
         else:
@@ -186,5 +186,5 @@ class Elasticity:
 
     def mass(self, view: FieldView):
         """The displacement mass form (for modal analysis): int rho u . w."""
-        dx, volume = self._dx()
+        dx, volume = self._material_measure()
         return volume * self.density * view.trial(self.displacement) * view.test(self.displacement) * dx

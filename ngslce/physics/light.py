@@ -84,13 +84,14 @@ class Light:
         return self.peak * ng.exp(-zeta * zeta / (2 * self.sigma**2))
 
     def _geometry(self, view: FieldView):
-        """Current position and F at the evaluation level (reference geometry without a solid)."""
-        X = ng.CoefficientFunction((ng.x, ng.y))
+        """Current position and F (from the material configuration) at the evaluation level (the
+        reference geometry without a solid)."""
+        x_r = ng.CoefficientFunction((ng.x, ng.y))  # the computational reference (material until a remesh)
         if "d" not in view:
-            return X, ng.Id(2)
+            return x_r, ng.Id(2)
         grad = view.gradient("d")
         F = ng.Id(2) + grad if self.frame is None else self.frame.deformation_gradient(grad)  # from material
-        return X + view.value("d"), F
+        return x_r + view.value("d"), F
 
     def flux_through(self, face: str, F):
         """max(0, -n_l . cof(F) N): projected current face length per reference length (unlit -> 0)."""
@@ -110,6 +111,6 @@ class Light:
         return intensity * total
 
     def incident(self, view: FieldView, face: str):
-        """J_bar max(0, -n_l . cof F N) f on a face: incident power per reference length (W/mm)."""
+        """J_bar max(0, -n_l . cof F N) f on a face: incident power per material length (W/mm)."""
         position, F = self._geometry(view)
         return self.on * self.profile(position) * self.lit[face] * self.flux_through(face, F)
