@@ -15,12 +15,19 @@
 # snapshots of the beam with the light band, the tip displacement against time, and the mean front
 # and back face temperatures near the clamp with the mean spontaneous curvature k_s (eq. 22, Fig. 5d).
 #
-# **How.** `run()` simulates `studies/scenes/fig5.toml` (quick: a coarser mesh and 0.3 s), writing a
-# results file; `plot()` reads only that file; `summary()` gives frequency, amplitude and mode.
+# **How.** `run(quick=...)` simulates `studies/scenes/fig5.toml`, writing a results file; `plot()` reads
+# only that file; `summary()` gives frequency, amplitude and mode. Modes: `quick=False` is the scene as
+# shipped (default mesh, 10.6k dofs, 2 s); `quick=True` the quick mesh (12 beam elements along, fluid
+# h_max 4 mm: 7.2k dofs, one thread) over the same 2 s; `quick="ci"` the coarsest mesh and 0.04 s, only
+# to exercise the script in the tests (tests/test_studies.py).
 #
-# **Cost.** Quick (0.3 s): about 35 min on 2 cores (measured: 18 ms of physical time in 2 min at 0.45 s
-# per step); full (2 s): several hours until the FSI stepping cost is brought down (doc/status.md).
-# Run: `python studies/fig5_self_oscillation.py [--full]`.
+# **Result.** With the default lambda_par(T) law (Korpas fit, T_c = 105.1 C) this case is *static* in our
+# model: the beam bends to ~45 deg, sways at ~3 Hz with decaying amplitude and is never shadowed
+# (doc/results_paper.md; studies/fig5_sensitivity.py finds what it takes to self-oscillate).
+#
+# **Cost (measured, 2 shared cores).** quick="ci": ~15 s; quick: 1-3 min (530 steps: dt reaches
+# dt_max = 5 ms once the motion is slow); full: 499 steps in 6.6 min (0.1-0.8 s per step).
+# Run: `python studies/fig5_self_oscillation.py [--full | --ci]`.
 
 # %%
 from __future__ import annotations
@@ -33,18 +40,26 @@ SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 
 
 # %%
-def scene(quick: bool = True):
-    """The Fig. 5 scene; quick: coarser mesh and 0.3 s of physical time."""
+# mesh and duration of the reduced modes (the physics is the scene's)
+MODES = {True: {"beam_elements_along": 12, "fluid_h_max": 4e-3},
+         "ci": {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3, "end_time": 0.04}}
+
+
+def scene(quick=True):
+    """The Fig. 5 scene; ``quick`` True or "ci": a coarser mesh and one thread ("ci": 0.04 s too)."""
     from ngslce.scene import load_scene
 
     s = load_scene(SCENE)
-    if quick:
-        s = s.replace(mesh=dataclasses.replace(s.mesh, beam_elements_along=12, fluid_h_max=4e-3),
-                      analysis=dataclasses.replace(s.analysis, end_time=0.3))
-    return s
+    if quick is False:
+        return s
+    m = dict(MODES[quick])
+    end = m.pop("end_time", s.analysis.end_time)
+    return s.replace(mesh=dataclasses.replace(s.mesh, **m),
+                     analysis=dataclasses.replace(s.analysis, end_time=end),
+                     solver=dataclasses.replace(s.solver, threads=1))
 
 
-def run(quick: bool = True, output_dir=".") -> Path:
+def run(quick=True, output_dir=".") -> Path:
     """Simulate and write ``fig5.h5``; returns its path."""
     from ngslce.run import run_scene
 
@@ -69,9 +84,11 @@ def summary(results) -> str:
 # %%
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description="paper Fig. 5: self-oscillation of the 6 mm beam")
-    parser.add_argument("--full", action="store_true", help="the scene as shipped (2 s)")
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--full", action="store_true", help="the scene as shipped (2 s, default mesh)")
+    group.add_argument("--ci", action="store_true", help="the tests' smallest run (0.04 s)")
     parser.add_argument("-o", "--output-dir", default=".")
     args = parser.parse_args()
-    path = run(quick=not args.full, output_dir=args.output_dir)
+    path = run(quick=False if args.full else ("ci" if args.ci else True), output_dir=args.output_dir)
     print(plot(path, args.output_dir))
     print(summary(path))

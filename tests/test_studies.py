@@ -32,3 +32,62 @@ def test_fig4_light_profile(tmp_path):
     # segment midpoints lie within half a sample spacing (<= 0.04 mm) of the centre: exp(-(0.04/0.265)^2/2)
     assert j0.max() == pytest.approx(1.8e5, rel=1.5e-2)
     assert peak == pytest.approx(8.5e-3, abs=0.1e-3)
+
+
+@pytest.mark.parametrize("name, length, intensity", [("fig5_self_oscillation", 6e-3, 1.8e5),
+                                                     ("fig7_complex_oscillation", 10e-3, 1.9e5)])
+def test_paper_figure_studies_ci_mode(tmp_path, name, length, intensity):
+    """Fig. 5 and Fig. 7 studies in their smallest mode (quick="ci": coarsest mesh, 0.04 s)."""
+    study = load(name)
+    results = study.run(quick="ci", output_dir=tmp_path)
+    from ngslce.io import read_results
+
+    res = read_results(results)
+    assert res["attrs"]["status"] == "completed"
+    sc = res["scene_resolved"]
+    # the study runs the paper's case (Table 1 and §3), only on a coarser mesh and for a shorter time
+    assert sc["geometry"]["beam_length"] == pytest.approx(length)
+    assert sc["light"]["peak_intensity"] == pytest.approx(intensity)
+    assert sc["light"]["center_height"] == pytest.approx(8.5e-3)
+    assert sc["fluid"]["viscosity"] == pytest.approx(1e-3)
+    assert res["timeseries"]["time"][-1] == pytest.approx(0.04)
+    png = study.plot(results, tmp_path)
+    assert png.exists() and png.stat().st_size > 20_000
+    assert "paper:" in study.summary(results)
+
+
+def test_fig7_phase_markers():
+    """A-G on a synthetic period: A and G at successive k_s maxima, the rest inside and in time order."""
+    fig7 = load("fig7_complex_oscillation")
+    f = 5.0
+    t = np.linspace(0, 1.05, 4201)
+    k_s = 1000 + 500 * np.cos(2 * np.pi * f * t)  # maxima at t = n / f; the last interior pair: 0.8, 1.0
+    tip = -1e-3 * np.sin(2 * np.pi * f * t + 0.3)
+    marks, how = fig7.phase_markers(t, k_s, tip, f)
+    assert len(marks) == 7 and np.all(np.diff(marks) > 0)
+    assert marks[0] == pytest.approx(0.8, abs=1e-3) and marks[-1] == pytest.approx(1.0, abs=1e-3)
+    assert "k_s maxima" in how
+    # the k_s minimum (t = 0.9) and the tip's extrema inside the period are among the markers
+    tip_extrema = (np.array([0.25, 0.75]) - 0.3 / (2 * np.pi)) / f + 0.8
+    for tm in (0.9, *tip_extrema):
+        assert np.min(np.abs(marks - tm)) < 1e-3
+    static, how = fig7.phase_markers(t, np.full_like(t, 3.0), np.zeros_like(t), float("nan"))
+    assert np.allclose(static, np.linspace(0.945, 1.05, 7)) and "static" in how
+
+
+def test_fig5_sensitivity_cases_and_episodes():
+    """The sweep's scenes change only the named fields; shadow episodes are counted from the power."""
+    sens = load("fig5_sensitivity")
+    base = sens.scene("base", quick=False)
+    tc = sens.scene("tc100", quick=True, end_time=0.1)
+    assert tc.solid.stretch_law.transition_temperature == pytest.approx(273.15 + 100.1)
+    assert tc.mesh.beam_elements_along == 12 and tc.solver.threads == 1 and tc.analysis.end_time == 0.1
+    assert tc.light == base.light and tc.fluid == base.fluid and tc.geometry == base.geometry
+    j = sens.scene("j5.0e5", quick=False)
+    assert j.light.peak_intensity == 5.0e5 and j.solid == base.solid and j.mesh == base.mesh
+    t = np.linspace(0, 1, 1001)
+    power = np.full_like(t, 100.0)
+    for start in (0.2, 0.5, 0.52, 0.8):  # the drop at 0.52 follows 0.5 within 50 ms: one episode
+        power[(t >= start) & (t < start + 0.01)] = 10.0
+    power[(t >= 0.9) & (t < 0.95)] = 60.0  # a partial shade above half the power is not counted
+    assert sens.shadow_episodes({"timeseries": {"time": t, "absorbed_power": power}}) == 3
