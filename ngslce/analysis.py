@@ -259,7 +259,8 @@ def classify_motion(t, y, *, t_start: float | None = None, discard_fraction: flo
         A second frequency counts if at least this times the strongest peak's amplitude.
     harmonic_tolerance : float
         Relative tolerance of the frequency ratio to an integer for "harmonic" (estimates are ~0.1 %
-        accurate, so 2 % separates harmonics from genuinely distinct frequencies).
+        accurate on long records, so 2 % separates harmonics from genuinely distinct frequencies); on
+        short records half the frequency resolution 1/duration is allowed instead, if larger.
     last_periods : int
         Number of whole dominant periods at the end of the window over which amplitude and mean are
         taken (the amplitude about the moving one-period mean, so a drifting deflection is excluded).
@@ -300,7 +301,11 @@ def classify_motion(t, y, *, t_start: float | None = None, discard_fraction: flo
     secondary = None
     for f, a in zip(peaks.frequencies[1:], peaks.amplitudes[1:]):  # strongest first
         ratio = max(f, f1) / min(f, f1)
-        harmonic = abs(ratio - round(ratio)) <= harmonic_tolerance * round(ratio)  # ratio ~1: same line
+        # a harmonic within the tolerance, or within half the window's frequency resolution of one (on
+        # a short record, e.g. three cycles, the estimates are only that accurate: the demo's 6.1 and
+        # 11.8 Hz over 0.45 s, resolution 2.2 Hz, are a fundamental and its first harmonic)
+        near = max(harmonic_tolerance * round(ratio), 0.5 * peaks.resolution / min(f, f1))
+        harmonic = abs(ratio - round(ratio)) <= near  # ratio ~1: the same line
         if a >= min_secondary * peaks.amplitudes[0] and not harmonic:
             secondary = float(f)
             break

@@ -251,3 +251,17 @@ def test_settling_onto_a_limit_cycle_is_oscillating():
     assert motion.kind == "oscillating"
     # The last 3 whole periods start at 3.63 s, where the overshoot 3 exp(-1.5 t) is still 1.3 %: 2 %.
     assert motion.amplitude == pytest.approx(1.0, rel=2e-2)
+
+
+def test_a_near_harmonic_counts_as_complex_only_when_the_record_resolves_it():
+    """6.14 Hz with a second tone at 1.93 x (the demo's 6.1 + 11.8 Hz): 3.5 % off the harmonic, more
+    than the 2 % tolerance. Over 20 s (resolution 0.07 Hz) the tones are distinct: complex. Over the
+    demo's 0.6 s (window 0.45 s, resolution 2.2 Hz) they cannot be told from a harmonic, which lies
+    within half a resolution bin: a single (non-sinusoidal) oscillation."""
+    f = 6.14
+    kinds = []
+    for duration in (0.6, 20.0):
+        t = np.linspace(0, duration, int(2000 * duration))
+        y = np.sin(2 * np.pi * f * t) + 0.5 * np.sin(2 * np.pi * 1.93 * f * t + 0.7)
+        kinds.append(classify_motion(t, y).kind)
+    assert kinds == ["oscillating", "complex"]
