@@ -226,7 +226,9 @@ def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, 
                           remeshes=solver.model.remesh_count,
                           newton_iterations=newton.iterations, factorizations=newton.factorizations,
                           time_residual_s=newton.time_residual, time_assembly_s=newton.time_assembly,
-                          time_factorization_s=newton.time_factorization, time_solve_s=newton.time_solve)
+                          time_factorization_s=newton.time_factorization, time_solve_s=newton.time_solve,
+                          time_shadow_s=solver.time_shadow,
+                          time_remesh_s=sum(r["seconds"] for r in solver.remeshes))
 
 
 def _initial_record():
