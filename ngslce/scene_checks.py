@@ -1,0 +1,48 @@
+"""Scene checks that involve more than one table (the single fields are range-checked in schema.py).
+
+Each error names the field to change and why, before anything is meshed.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .schema import SceneError
+
+
+def check_across_tables(scene) -> None:
+    """Raise :class:`SceneError` if the tables of a built scene contradict each other."""
+    g = scene.geometry
+    if scene.light is not None and scene.heat is None:
+        raise SceneError("light", "light only acts as a heat source: add a [heat] table or disable [light]")
+    if scene.actuation is not None and scene.heat is not None:
+        raise SceneError("actuation", "a prescribed stretch and a temperature field exclude each other; "
+                         "disable [actuation] or [heat]")
+    if scene.mesh_motion is not None and scene.fluid is None:
+        raise SceneError("mesh_motion", "moves the fluid mesh, but there is no [fluid]")
+    if scene.solid.clamp == "exact-arc" and (scene.actuation is None or scene.actuation.kind != "arc"):
+        raise SceneError("solid.clamp", "'exact-arc' needs [actuation] with kind = 'arc'")
+    if scene.solid.clamp == "exact-arc" and scene.mesh_motion is not None and scene.mesh_motion.remesh_min_det > 0:
+        # the arc is prescribed on the material clamp; a remesh moves the computational reference
+        raise SceneError("mesh_motion.remesh_min_det", "must be 0 with solid.clamp = 'exact-arc' (remeshing "
+                         "keeps only the physical clamp)")
+    if scene.light is not None:
+        # the sheet's central ray leaves the left wall (x = 0) at center_height; it must cross the tank
+        slope = math.tan(math.radians(scene.light.direction_deg))
+        y0, y1 = scene.light.center_height, scene.light.center_height + slope * g.tank_width
+        if max(y0, y1) < 0 or min(y0, y1) > g.tank_height:
+            raise SceneError("light.center_height", f"{scene.light.center_height!r}: the light's central ray "
+                             f"misses the tank; for direction_deg = {scene.light.direction_deg:g} it must lie "
+                             f"in [{min(0, -slope * g.tank_width):g}, "
+                             f"{max(g.tank_height, g.tank_height - slope * g.tank_width):g}] (m)")
+    if scene.fluid is not None and not scene.mesh.fluid_h_beam <= scene.mesh.fluid_h_max:
+        raise SceneError("mesh.fluid_h_beam", f"{scene.mesh.fluid_h_beam!r} must be <= mesh.fluid_h_max = "
+                         f"{scene.mesh.fluid_h_max:g} (m)")
+    dg = scene.diagnostics
+    for name in ("band_from", "band_to", "point_p"):
+        value = getattr(dg, name)
+        if value is not None and not value <= g.beam_length:
+            raise SceneError(f"diagnostics.{name}", f"{value!r} lies beyond the beam; must be <= beam_length "
+                             f"= {g.beam_length:g} (m)")
+    if scene.analysis.kind == "modal" and scene.fluid is not None:
+        raise SceneError("analysis.kind", "'modal' is the dry beam's eigenanalysis; disable [fluid]")
