@@ -80,10 +80,6 @@ class MaterialFrame:
         r""":math:`\det\mathbf A = dX/dx_r` (1 for the identity frame)."""
         return 1.0 if self.identity else self._detA
 
-    def material_coordinates(self):
-        """The material coordinates X (mm) as a 2-vector CoefficientFunction."""
-        return self.X
-
     # ------------------------------------------------------------------ points
     def reference_positions(self, material_points) -> np.ndarray:
         """Computational reference positions (mm) of material points of the beam, shape (n, 2)."""

@@ -109,8 +109,3 @@ class Light:
             decay = ng.exp(-self.depths[face] / self.depth) / self.depth
             total = total + self.lit[face] * self.flux_through(face, F) * decay
         return intensity * total
-
-    def incident(self, view: FieldView, face: str):
-        """J_bar max(0, -n_l . cof F N) f on a face: incident power per material length (W/mm)."""
-        position, F = self._geometry(view)
-        return self.on * self.profile(position) * self.lit[face] * self.flux_through(face, F)
