@@ -223,6 +223,13 @@ def remesh_model(model):
     return new, transfer, seconds
 
 
+def remesh_threshold(model) -> float:
+    """min det of the ALE map below which the water is meshed anew (0: never; no fluid: never)."""
+    if model.mesh_motion is None:
+        return 0.0
+    return model.scene.mesh_motion.remesh_min_det
+
+
 def checkpoint_data(model) -> dict:
     """What a checkpoint needs to rebuild a remeshed model's mesh and frame (empty before a remesh)."""
     if model.remesh_count == 0:

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 from .fields import FieldView
 from .newton import NewtonFailure, NewtonSolver
+from .remesh import remesh_threshold
 
 log = logging.getLogger(__name__)
 
@@ -61,13 +62,6 @@ def _newton(model):
     scene = model.scene
     return NewtonSolver(model.residual_form(FieldView(model.product)), model.product, model.solver_name,
                         scene.solver.newton_tolerance, scene.solver.max_iterations, reuse_jacobian=False)
-
-
-def remesh_threshold(model) -> float:
-    """min det of the ALE map below which the water is meshed anew (0: never; no fluid: never)."""
-    if model.mesh_motion is None:
-        return 0.0
-    return model.scene.mesh_motion.remesh_min_det
 
 
 def solve_static(model, observer=None) -> StaticResult:

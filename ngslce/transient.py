@@ -317,7 +317,7 @@ class TransientSolver:
         ``mesh_motion.remesh_min_det`` is followed by :meth:`remesh` before the observer sees it
         (not after the last step, and no more once remeshing has stopped helping, see :meth:`remesh`).
         """
-        from .statics import remesh_threshold
+        from .remesh import remesh_threshold
 
         threshold = remesh_threshold(self.model)
         while self.time < end_time - 1e-12 * max(1.0, end_time):
