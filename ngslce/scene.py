@@ -25,7 +25,7 @@ from .scene_run import Analysis, Diagnostics, Output, Solver, TimeStepping
 from .schema import SceneError, build_section, parameter, section_reference
 
 SOLID_MODELS = ("lce-neo-hooke", "st-venant-kirchhoff")
-STRETCH_LAWS = ("korpas-fit", "table", "linear")
+STRETCH_LAWS = ("korpas-fit", "paper-calibrated", "table", "linear")
 
 
 @dataclass(frozen=True)
@@ -84,7 +84,9 @@ class MeshOptions:
 class StretchLaw:
     """Spontaneous stretch lambda_par(T) along the director (paper eq. 4); lambda_perp = 1/lambda_par."""
 
-    kind: str = parameter("korpas-fit", "-", "law: fit of Korpas et al. 2021, monotone table, or linear",
+    kind: str = parameter("korpas-fit", "-", "law: fit of Korpas et al. 2021; that fit calibrated to the "
+                          "paper's Fig. 5 (its rise scaled by s*, capped at its data's 120 C: "
+                          "ngslce.materials); monotone table; or linear",
                           choices=STRETCH_LAWS)
     reference_temperature: float = parameter(293.15, "K", "stress-free temperature, lambda_par(T_ref) = 1 "
                                              "(default: the paper's T_0)", gt=0)
@@ -98,11 +100,13 @@ class StretchLaw:
     stretches: tuple[float, ...] = parameter((), "-", "table: lambda_par at those temperatures", gt=0)
     minimum_stretch: float = parameter(0.3, "-", "linear: lambda_par is not allowed below this", gt=0, le=1)
     temperature_scale: float = parameter(1.0, "-", "any kind: the law is evaluated at T_ref + s (T - T_ref), "
-                                         "a material s times as sensitive to heating", gt=0, le=100)
+                                         "a material s times as sensitive to heating (paper-calibrated: "
+                                         "s times its s*)", gt=0, le=100)
 
     def check(self, path, given):
         kind_keys = {
             "korpas-fit": {"linear_coefficient", "transition_drop", "transition_temperature", "transition_width"},
+            "paper-calibrated": set(),  # the Korpas fit's own parameters: s* was fitted with them
             "table": {"temperatures", "stretches"},
             "linear": {"linear_coefficient", "minimum_stretch"},
         }
@@ -216,6 +220,14 @@ class Fluid:
                            choices=("stokes", "navier-stokes"))
     density: float = parameter(1000.0, "kg/m^3", "fluid density rho_f", gt=0)
     viscosity: float = parameter(1e-3, "Pa s", "dynamic viscosity eta", gt=0)
+    convection: str = parameter("skew-symmetric", "-", "navier-stokes: the convective term with Temam's "
+                                "1/2 (div v) v (energy-stable; ngslce.physics.fluid) or as written",
+                                choices=("skew-symmetric", "convective"))
+
+    def check(self, path, given):
+        if "convection" in given and self.model != "navier-stokes":
+            raise SceneError(f"{path}.convection", "is used only with model = \"navier-stokes\" (Stokes has "
+                             "no convective term); remove it or set the model")
 
 
 @dataclass(frozen=True)

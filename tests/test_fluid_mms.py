@@ -221,12 +221,43 @@ def test_check_mesh_names_missing_outlet():
 
 def test_requests_and_scene_conversion():
     from types import SimpleNamespace
-    scene = SimpleNamespace(fluid=SimpleNamespace(density=1000.0, viscosity=1e-3, model="navier-stokes"),
+    scene = SimpleNamespace(fluid=SimpleNamespace(density=1000.0, viscosity=1e-3, model="navier-stokes",
+                                                  convection="convective"),
                             mesh=SimpleNamespace(fluid_order=3), gravity=SimpleNamespace(acceleration=9.81))
     fluid = Fluid.from_scene(scene)
     assert fluid.density == pytest.approx(1e-3) and fluid.viscosity == pytest.approx(1e-6)
     assert fluid.gravity == pytest.approx(9.81e-3) and fluid.order == 3 and fluid.convective
+    assert fluid.convection == "convective"
     v, p = fluid.requests()
     assert (v.name, v.kind, v.order, v.regions, v.dirichlet, v.time_order) == \
         ("v", "vector-h1", 3, ("fluid",), ("wall",), 1)
     assert (p.name, p.kind, p.order, p.regions, p.dirichlet, p.time_order) == ("pf", "h1", 2, ("fluid",), (), 0)
+
+
+@pytest.mark.parametrize("ale", [False, True])
+def test_skew_symmetric_convection_does_no_work(ale):
+    """Temam's form: for any velocity vanishing on the boundary, on a fixed or a mapped domain (mesh at
+    rest), int (grad_x v v + 1/2 div_x v v) . v dx = 1/2 int v.grad|v|^2 + div v |v|^2 dx = 0 by parts.
+    The discrete v is not divergence-free, so the convective form alone does work (the energy source
+    the skew form removes). J grad_x v = grad v cof(F)^T is polynomial on the P2 map, so the quadrature
+    is exact up to round-off: the skew form's work is asked below 1e-12 of the convective form's."""
+    mesh = unit_square_mesh(4)
+    space = ng.VectorH1(mesh, order=3, dirichlet=".*")
+    v = ng.GridFunction(space)
+    rng = np.random.default_rng(7)
+    v.vec.FV().NumPy()[:] = rng.standard_normal(space.ndof) * np.array(space.FreeDofs(), dtype=float)
+    if ale:
+        d = map_displacement(mesh, 2)
+        F = ng.Id(2) + ng.Grad(d)
+        J, grad_v = ng.Det(F), ng.Grad(v) * ng.Inv(F)
+    else:
+        J, grad_v = 1.0, ng.Grad(v)
+    work = {}
+    for form in ("skew-symmetric", "convective"):
+        term = Fluid(RHO, ETA, model="navier-stokes", convection=form).convection_term(v, grad_v, v)
+        work[form] = ng.Integrate(J * term * v * ng.dx(bonus_intorder=8), mesh)
+    # the size of the integrand, for scale: int |grad_x v v . v| dx
+    size = ng.Integrate(J * ng.sqrt((grad_v * v * v) ** 2) * ng.dx(bonus_intorder=8), mesh)
+    print(f"\nwork: convective {work['convective']:.3e}, skew {work['skew-symmetric']:.3e}, size {size:.3e}")
+    assert abs(work["convective"]) > 0.01 * size  # the discrete v does work through its divergence
+    assert abs(work["skew-symmetric"]) < 1e-12 * size

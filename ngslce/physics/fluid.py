@@ -15,6 +15,17 @@ The interface traction on the beam, eq. (17), is :math:`-\boldsymbol\sigma\mathb
 :math:`\boldsymbol\sigma`. ``model = "stokes"`` drops the convective term (eq. 21, the paper's model);
 ``"navier-stokes"`` keeps it, relative to the mesh velocity.
 
+Skew-symmetric convection (``convection = "skew-symmetric"``, the default for Navier-Stokes): Temam's
+term :math:`\tfrac12\rho_f(\nabla_x\cdot\mathbf v)\,\mathbf v\cdot\boldsymbol\varphi` is added to the
+momentum balance. It vanishes for the exact, divergence-free solution, but Taylor-Hood velocities are
+divergence-free only weakly: without it the convective term, tested with v itself, leaves the energy
+source :math:`-\tfrac12\int\rho_f(\nabla_x\cdot\mathbf v)|\mathbf v|^2` (the mesh velocity's part
+cancels against the moving domain's, by Reynolds' transport theorem); with it the term does no work
+inside the fluid and the kinetic energy can only grow through the boundaries (the outlet's backflow
+term closes that). Measured: the 100 Hz stroke of a stiff beam to +-170 deg (doc/hard_cases.md) blows
+up 17 ms in with ``"convective"`` (tip 22.9 m/s, steps below dt_min), and runs past 30 ms with
+``"skew-symmetric"`` (tip below 1.1 m/s).
+
 Everything is written on the reference (undeformed) fluid domain, pulled back by the ALE map
 :math:`\mathbf x = \mathbf X + \mathbf d(\mathbf X)`: :math:`\mathbf F = \mathbf I + \nabla\mathbf d`,
 :math:`J = \det\mathbf F`, :math:`\nabla_x\mathbf v = \nabla\mathbf v\,\mathbf F^{-1}`. For all test
@@ -22,7 +33,8 @@ functions :math:`(\boldsymbol\varphi, q)`
 
 .. math::
 
-    \int_{\Omega_0} J\,\rho_f(\dot{\mathbf v} + \nabla_x\mathbf v(\mathbf v-\mathbf w))\cdot\boldsymbol\varphi
+    \int_{\Omega_0} J\,\rho_f(\dot{\mathbf v} + \nabla_x\mathbf v(\mathbf v-\mathbf w)
+      + \tfrac12(\nabla_x\cdot\mathbf v)\,\mathbf v)\cdot\boldsymbol\varphi
       + J\,\boldsymbol\sigma:\nabla\boldsymbol\varphi\,\mathbf F^{-1}
       \;-\; \int_{\Omega_0} J\,\operatorname{tr}(\nabla\mathbf v\,\mathbf F^{-1})\,q
       \;-\; \int_{\Gamma_{out}} \tfrac12\rho_f\min((\mathbf v-\mathbf w)\cdot\mathbf n\,\tfrac{da}{dA}, 0)
@@ -67,6 +79,7 @@ from ..fields import FieldRequest, FieldView
 from ..geometry.regions import FLUID, TOP, WALL
 
 MODELS = ("stokes", "navier-stokes")
+CONVECTION_FORMS = ("skew-symmetric", "convective")
 
 
 class Fluid:
@@ -80,6 +93,8 @@ class Fluid:
         Dynamic viscosity eta in g/(mm ms) = MPa ms (1e-3 Pa s is 1e-6).
     model : {"stokes", "navier-stokes"}
         Unsteady Stokes (paper eq. 21) or Navier-Stokes relative to the mesh velocity (eq. 15).
+    convection : {"skew-symmetric", "convective"}
+        Navier-Stokes only: with or without Temam's term (module docstring).
     order : int
         Velocity order k >= 2; the pressure has order k - 1.
     wall : str or sequence of str
@@ -103,9 +118,13 @@ class Fluid:
 
     def __init__(self, density: float, viscosity: float, model: str = "stokes", order: int = 2,
                  wall=WALL, outlet: str = TOP, gravity: float = 0.0, *, velocity_scale: float = 1.0,
-                 pressure_scale: float = 1.0):
+                 pressure_scale: float = 1.0, convection: str = "skew-symmetric"):
         if model not in MODELS:
             raise ValueError(f"fluid model: unknown model {model!r}; choose one of {', '.join(MODELS)}")
+        if convection not in CONVECTION_FORMS:
+            raise ValueError(f"fluid convection: unknown form {convection!r}; choose one of "
+                             f"{', '.join(CONVECTION_FORMS)}")
+        self.convection = convection
         if not density > 0:
             raise ValueError(f"fluid density must be > 0 (g/mm^3), got {density!r}")
         if not viscosity > 0:
@@ -136,7 +155,8 @@ class Fluid:
             raise ValueError("the scene has no [fluid] table (or it is disabled)")
         g = 0.0 if scene.gravity is None else units.to_internal(scene.gravity.acceleration, "acceleration")
         return cls(units.to_internal(f.density, "density"), units.to_internal(f.viscosity, "viscosity"),
-                   model=f.model, order=scene.mesh.fluid_order, wall=WALL, outlet=TOP, gravity=g)
+                   model=f.model, order=scene.mesh.fluid_order, wall=WALL, outlet=TOP, gravity=g,
+                   convection=f.convection)
 
     @property
     def convective(self) -> bool:
@@ -168,6 +188,16 @@ class Fluid:
         F = ng.Id(2) + grad_d
         return F, ng.Det(F), ng.Inv(F)
 
+    def convection_term(self, v, grad_v, relative):
+        """grad_x v (v - w), plus 1/2 (div_x v) v when skew-symmetric (per unit density; module docstring).
+
+        ``grad_v`` is the gradient in current coordinates, ``relative`` the velocity relative to the mesh.
+        """
+        term = grad_v * relative
+        if self.convection == "skew-symmetric":
+            term = term + 0.5 * ng.Trace(grad_v) * v
+        return term
+
     def stress(self, grad_v, p):
         """Cauchy stress sigma = 2 eta sym(grad_x v) - p I = eta (grad + grad^T) - p I (MPa)."""
         return self.viscosity * (grad_v + grad_v.trans) - p * ng.Id(2)
@@ -195,8 +225,7 @@ class Fluid:
             J, grad_v, grad_phi = 1.0, view.gradient(self.velocity), ng.Grad(phi)
         inertia = view.velocity(self.velocity)
         if self.convective:
-            relative = v - view.velocity(self.displacement) if ale else v
-            inertia = inertia + grad_v * relative
+            inertia = inertia + self.convection_term(v, grad_v, v - view.velocity(self.displacement) if ale else v)
         form = J * (self.density * inertia * phi + ng.InnerProduct(self.stress(grad_v, p), grad_phi)) * dx
         # incompressibility at t_{n+1}
         grad_v_new = view.new_gradient(self.velocity)
