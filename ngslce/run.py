@@ -34,6 +34,7 @@ from .remesh import checkpoint_data, remeshed_from_checkpoint
 from .scene_checks import resolution_warnings
 from .simulation import Model
 from .statics import solve_static
+from .threads import hold_library_threads
 from .driver import REMESH_UNITS, MeshInverted, advance
 from .transient import StepRecord, StepSizeUnderflow, TransientSolver
 from .vtk import writer_for
@@ -131,6 +132,7 @@ def run_scene(scene, output, progress: bool = True, restart_from=None, memory_ch
         The memory estimate exceeds the available memory.
     """
     ng.SetNumThreads(scene.solver.threads)  # before the task manager starts, which then keeps it
+    log.info("%s", hold_library_threads(scene.solver.threads))  # pardiso's MKL would take every core
     with ng.TaskManager(), StopRequests() as stop:
         return _run_scene(scene, Path(output), progress, restart_from, stop, memory_check)
 

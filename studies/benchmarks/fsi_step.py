@@ -50,6 +50,7 @@ from ngslce.linalg import available_solvers
 from ngslce.newton import NewtonStats
 from ngslce.scene import load_scene
 from ngslce.simulation import Model
+from ngslce.threads import hold_library_threads
 from ngslce.transient import TransientSolver
 
 SCENE = Path(__file__).parents[1] / "scenes" / "fsi_paper.toml"
@@ -139,22 +140,6 @@ def report(name, model, solver, wall, steps, ms):
           f"tip ({tip[0]:+.6e}, {tip[1]:+.6e}) mm")
 
 
-def limit_blas_threads(threads: int) -> str:
-    """Hold OpenBLAS (umfpack's BLAS in the ngsolve wheels) to ``threads`` threads, as pardiso and the
-    task manager are: by default it takes every core, and its idle threads spin, which on a loaded
-    machine made the plain path 3.5 times slower (measured, 2 cores under load 6.5: 13.5 against
-    3.9 s per step) and the ratio a measure of the load. Returns what was done, for the printout."""
-    import ctypes
-    import importlib.util
-
-    spec = importlib.util.find_spec("ngsolve_openblas")
-    libraries = sorted(Path(spec.origin).parent.glob("libopenblas*.so*")) if spec is not None else []
-    if not libraries:
-        return "OpenBLAS threads not limited (no ngsolve_openblas library found)"
-    ctypes.CDLL(str(libraries[0])).openblas_set_num_threads(threads)
-    return f"OpenBLAS held to {threads} threads"
-
-
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=10)
@@ -178,7 +163,7 @@ def main(argv=None) -> None:
     tight_scene = scene.replace(solver=replace(solver, newton_step_fraction=0.0))
     ms = args.steps * args.dt * 1e3  # simulated milliseconds
     ng.SetNumThreads(args.threads)
-    blas = limit_blas_threads(args.threads)
+    blas = hold_library_threads(args.threads)  # umfpack's OpenBLAS spins on a loaded machine
     with ng.TaskManager():
         uncompiled_scene = scene.replace(solver=replace(solver, compile="plain"))
         runs = {"ngslce": Run(scene), "tight": Run(tight_scene), "plain": Run(scene, plain=True),
