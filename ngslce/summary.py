@@ -97,6 +97,28 @@ def judge_series(t, tip, power, length: float, discard_fraction: float = 0.25):
     return verdict(t, motion, length=length, power=power)
 
 
+def regime_mode(res: dict, regime, last: bool = False) -> tuple[int | None, float | None]:
+    """The dominant cantilever mode of a regime's motion and its share of the dynamic deflection.
+
+    From the snapshots taken within the regime (from its start on, with ``last``: the regime that ends
+    the record); (None, None) when the regime does not cycle or fewer than 4 snapshots fall in it.
+    """
+    snaps = res.get("snapshots", {})
+    if regime.kind != "cycles" or "outline" not in snaps or len(snaps["time"]) < 8:
+        return None, None
+    keep = snaps["time"] >= regime.t_start
+    if not last:
+        keep &= snaps["time"] <= regime.t_end
+    if keep.sum() < 4:
+        return None, None
+    s, theta = centre_line_angles(res)
+    try:
+        result = classify_mode(s, theta[keep], quantity="angle")
+    except ValueError:  # the snapshots do not resolve the motion (all shapes equal)
+        return None, None
+    return result.mode, float(result.shares[result.mode - 1])
+
+
 def summarize(path, discard_fraction: float = 0.25) -> RunSummary:
     """Analyse a transient results file.
 
@@ -111,20 +133,9 @@ def summarize(path, discard_fraction: float = 0.25) -> RunSummary:
     t = ts["time"]
     judged = judge_series(t, ts["tip_displacement"], ts.get("absorbed_power"), float(res["mesh"]["beam_x2"][-1]),
                           discard_fraction)
-    mode = share = None
-    snaps = res.get("snapshots", {})
-    regime = judged.regimes[-1]
-    if regime.kind == "cycles" and "outline" in snaps and len(snaps["time"]) >= 8:
-        keep = snaps["time"] >= regime.t_start
-        if keep.sum() >= 4:
-            s, theta = centre_line_angles(res)
-            try:
-                result = classify_mode(s, theta[keep], quantity="angle")
-                mode, share = result.mode, float(result.shares[result.mode - 1])
-            except ValueError:  # the snapshots do not resolve the motion (all shapes equal)
-                pass
+    mode, share = regime_mode(res, judged.regimes[-1], last=True)
     return RunSummary(judged.word, float(judged.frequency), float(judged.amplitude),
                       judged.secondary_frequency, mode, share, float(t[-1]), judged)
 
 
-__all__ = ["RunSummary", "centre_line_angles", "judge_series", "summarize"]
+__all__ = ["RunSummary", "centre_line_angles", "judge_series", "regime_mode", "summarize"]

@@ -79,7 +79,10 @@ def _scene(mode, field=None, value=None):
 
     s = load_scene(SCENE)
     m = MODES[mode]
-    s = s.replace(mesh=dataclasses.replace(s.mesh, **m["mesh"]),
+    # the Korpas fit itself (INTENSITY is on its axis), whatever law the Fig. 5 scene ships
+    law = dataclasses.replace(s.solid.stretch_law, kind="korpas-fit", temperature_scale=1.0)
+    s = s.replace(solid=dataclasses.replace(s.solid, stretch_law=law),
+                  mesh=dataclasses.replace(s.mesh, **m["mesh"]),
                   light=dataclasses.replace(s.light, peak_intensity=INTENSITY),
                   analysis=dataclasses.replace(s.analysis, end_time=m["end_time"]),
                   solver=dataclasses.replace(s.solver, threads=1),
@@ -90,15 +93,40 @@ def _scene(mode, field=None, value=None):
     return s
 
 
+def _status(path: Path) -> str | None:
+    """The results file's status ("completed", "failed", "running", "interrupted"), None if absent."""
+    if not path.exists():
+        return None
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        return str(f.attrs.get("status", ""))
+
+
 def _run_one(args) -> str:
+    """Run one knob value; a finished run is kept, a killed or interrupted one goes on from its checkpoint."""
     name, field, value, mode, output_dir = args
-    from ngslce.run import run_scene
+    from ngslce.io import RestartError
+    from ngslce.run import RunFailed, run_scene
 
     path = Path(output_dir) / f"{name}.h5"
-    if not path.exists():
-        load = os.getloadavg()[0]
-        run_scene(_scene(mode, field, value), path, progress=False)
-        (Path(output_dir) / f"{name}.load").write_text(f"{load:.2f}\n")
+    if _status(path) in ("completed", "failed"):
+        return str(path)
+    load = os.getloadavg()[0]
+    this = _scene(mode, field, value)
+    try:
+        resumed = False
+        if path.exists():
+            try:
+                run_scene(this, path, progress=False, restart_from=path)
+                resumed = True
+            except RestartError:
+                pass
+        if not resumed:
+            run_scene(this, path, progress=False)
+    except RunFailed:  # a failed run is a result: table() leaves it out of the errors, says so
+        pass
+    (Path(output_dir) / f"{name}.load").write_text(f"{load:.2f}\n")
     return str(path)
 
 
@@ -136,7 +164,7 @@ def table(output_dir=".", mode="full") -> list[dict]:
         found = {}
         for value in values:
             path = Path(output_dir) / f"{run_name(mode, field, value)}.h5"
-            if path.exists():
+            if _status(path) == "completed":
                 found[value] = measure(path) | {"load_average": _load(path)}
         if values[-1] not in found:
             continue
