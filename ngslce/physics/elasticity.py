@@ -85,6 +85,9 @@ class Elasticity:
 
     displacement = "d"
     pressure = "p"
+    #: Extra quadrature order of the momentum balance: the Yeoh-type stress and lambda(T) are not
+    #: polynomials (audited by studies/benchmarks/integration_orders.py)
+    bonus_intorder = 1
 
     def __init__(self, model: str, shear_modulus: float, density: float, order: int, *,
                  lame_lambda: float | None = None, stretch=None, gravity: float = 0.0,
@@ -168,7 +171,7 @@ class Elasticity:
 
     def residual(self, view: FieldView):
         """The weak residual of the beam's momentum balance, kinematics (FSI) and constraint."""
-        dx, volume = self._material_measure(bonus_intorder=1)
+        dx, volume = self._material_measure(bonus_intorder=self.bonus_intorder)
         if self.velocity is None:
             w, inertia = view.test(self.displacement), view.acceleration(self.displacement)
         else:

@@ -62,6 +62,9 @@ class Heat:
     """
 
     temperature = "T"
+    #: Extra quadrature order of the light source: Q decays over d_r = 5 um, a fraction of the face
+    #: elements (audited by studies/benchmarks/integration_orders.py)
+    source_bonus_intorder = 8
 
     def __init__(self, order: int, capacity: float, conductivity_parallel: float,
                  conductivity_perpendicular: float, heat_transfer: float, environment_temperature: float,
@@ -106,8 +109,7 @@ class Heat:
         form = volume * (self.capacity * view.velocity(self.temperature) * theta
                          + self.conductivity * grad_T * grad_theta) * dx
         if self.source is not None:
-            # Q decays over d_r = 5 um, a fraction of an element: integrate it with a higher rule
-            form += -volume * self.source(view) * theta * ng.dx(BEAM, bonus_intorder=8)
+            form += -volume * self.source(view) * theta * ng.dx(BEAM, bonus_intorder=self.source_bonus_intorder)
         # the volume terms compiled (measured on the paper's tank: the source's residual 24 -> 7 ms);
         # the boundary term below is not compilable (its gradient is a BoundaryFromVolumeCF)
         form = form.Compile()

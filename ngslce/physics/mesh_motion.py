@@ -84,6 +84,9 @@ class MeshMotion:
     """
 
     displacement = "d"
+    #: Extra quadrature order of the Yeoh energy (not a polynomial: J^-2/3, 1/area). Only the mesh's
+    #: quality depends on it, not the answer: audited by studies/benchmarks/integration_orders.py
+    bonus_intorder = 2
 
     def __init__(self, c1: float = 1.0, c2: float = 100.0, c3: float = 0.0, bulk: float = 1.0,
                  stiffening: str = "inverse-area", order: int = 2, region: str = FLUID,
@@ -149,7 +152,7 @@ class MeshMotion:
         psi = view.test(self.displacement)
         s = self.stiffness(psi.space.mesh)
         P = self.first_piola(view.new_gradient(self.displacement))
-        return self.weight * s * ng.InnerProduct(P, ng.Grad(psi)) * ng.dx(self.region, bonus_intorder=2)
+        return self.weight * s * ng.InnerProduct(P, ng.Grad(psi)) * ng.dx(self.region, bonus_intorder=self.bonus_intorder)
 
     def mesh_dofs(self, product, solid_region: str = BEAM) -> ng.BitArray:
         """The d dofs of the fluid's interior (not shared with a solid element): the mesh equation's rows."""
