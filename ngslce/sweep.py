@@ -59,27 +59,71 @@ def case_state(path: Path, scene) -> str:
     return "resume" if checkpoint else "new"
 
 
+def results_status(path) -> str | None:
+    """A results file's status attribute ("completed", "failed", "running", "interrupted"); None if
+    there is no file."""
+    import h5py
+
+    if not Path(path).exists():
+        return None
+    with h5py.File(path, "r") as f:
+        return str(f.attrs.get("status", ""))
+
+
+def run_or_resume(scene, path, retry_failed: bool = False, anew_if_other: bool = False) -> tuple[str, str]:
+    """Run ``scene`` into ``path``, go on from its checkpoint, or leave a finished file as it is.
+
+    Parameters
+    ----------
+    scene : ngslce.scene.Scene
+    path : path-like
+        The results file (also the checkpoint a killed or interrupted run goes on from).
+    retry_failed : bool
+        Run a case the solver stopped ("failed") again from the start instead of keeping its result.
+    anew_if_other : bool
+        When the file's checkpoint is of another scene (:class:`ngslce.io.RestartError`), run from the
+        start (logged) instead of raising.
+
+    Returns
+    -------
+    (str, str)
+        What was done, :func:`case_state`'s word ("new", "resume", "done", "failed"), and the message
+        of a run that failed (:class:`ngslce.run.RunFailed`), else "".
+    """
+    import logging
+
+    from .io import RestartError
+    from .run import RunFailed, run_scene
+
+    path = Path(path)
+    state = case_state(path, scene)
+    if state == "failed" and retry_failed:
+        state = "new"
+    try:
+        if state == "resume":
+            try:
+                run_scene(scene, path, progress=False, restart_from=path)
+            except RestartError as err:
+                if not anew_if_other:
+                    raise
+                logging.getLogger(__name__).warning("%s: %s; running it from the start", path, err)
+                state = "new"
+        if state == "new":
+            run_scene(scene, path, progress=False)
+    except RunFailed as err:
+        return state, str(err)
+    return state, ""
+
+
 def run_case(scene_path: str, results_path: str, retry_failed: bool = False) -> dict:
     """Run (or continue, or skip) one case; returns its summary row. Runs on a dask worker."""
     import time
 
-    from .run import RunFailed, run_scene
     from .scene import load_scene
 
-    scene, path = load_scene(scene_path), Path(results_path)
-    state = case_state(path, scene)
-    if state == "failed" and retry_failed:
-        state = "new"
     t0 = time.perf_counter()
-    error = ""
-    try:
-        if state == "new":
-            run_scene(scene, path, progress=False)
-        elif state == "resume":
-            run_scene(scene, path, progress=False, restart_from=path)
-    except RunFailed as err:
-        error = str(err)
-    return summary_row(path, error, time.perf_counter() - t0 if state in ("new", "resume") else None)
+    state, error = run_or_resume(load_scene(scene_path), results_path, retry_failed)
+    return summary_row(Path(results_path), error, time.perf_counter() - t0 if state in ("new", "resume") else None)
 
 
 def summary_row(path: Path, error: str = "", wall: float | None = None) -> dict:
@@ -210,5 +254,5 @@ def _write_netcdf(path: Path, settings: dict, cases: list[Case], rows: list[dict
             var.units = unit
 
 
-__all__ = ["SweepError", "case_state", "prepare", "run_case", "run_sweep", "summary_row",
-           "write_summary"]
+__all__ = ["SweepError", "case_state", "prepare", "results_status", "run_case", "run_or_resume", "run_sweep",
+           "summary_row", "write_summary"]

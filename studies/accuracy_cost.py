@@ -94,39 +94,21 @@ def _scene(mode, field=None, value=None):
 
 
 def _status(path: Path) -> str | None:
-    """The results file's status ("completed", "failed", "running", "interrupted"), None if absent."""
-    if not path.exists():
-        return None
-    import h5py
+    from ngslce.sweep import results_status
 
-    with h5py.File(path, "r") as f:
-        return str(f.attrs.get("status", ""))
+    return results_status(path)
 
 
 def _run_one(args) -> str:
     """Run one knob value; a finished run is kept, a killed or interrupted one goes on from its checkpoint."""
     name, field, value, mode, output_dir = args
-    from ngslce.io import RestartError
-    from ngslce.run import RunFailed, run_scene
+    from ngslce.sweep import run_or_resume
 
     path = Path(output_dir) / f"{name}.h5"
-    if _status(path) in ("completed", "failed"):
-        return str(path)
     load = os.getloadavg()[0]
-    this = _scene(mode, field, value)
-    try:
-        resumed = False
-        if path.exists():
-            try:
-                run_scene(this, path, progress=False, restart_from=path)
-                resumed = True
-            except RestartError:
-                pass
-        if not resumed:
-            run_scene(this, path, progress=False)
-    except RunFailed:  # a failed run is a result: table() leaves it out of the errors, says so
-        pass
-    (Path(output_dir) / f"{name}.load").write_text(f"{load:.2f}\n")
+    state, _ = run_or_resume(_scene(mode, field, value), path, anew_if_other=True)
+    if state in ("new", "resume"):  # a failed run is a result: table() leaves it out of the errors
+        (Path(output_dir) / f"{name}.load").write_text(f"{load:.2f}\n")
     return str(path)
 
 

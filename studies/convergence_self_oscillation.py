@@ -109,12 +109,9 @@ def scene(case: str, level: str, tolerance: float, mode="full"):
 
 def _status(path: Path) -> str | None:
     """The results file's status ("completed", "failed", "running", "interrupted"), None if absent."""
-    if not path.exists():
-        return None
-    import h5py
+    from ngslce.sweep import results_status
 
-    with h5py.File(path, "r") as f:
-        return str(f.attrs.get("status", ""))
+    return results_status(path)
 
 
 def _completed(path: Path) -> bool:
@@ -127,26 +124,13 @@ def _finished(path: Path) -> bool:
 
 
 def _run_one(args) -> str:
+    """One run: new, or on from its checkpoint when killed or interrupted, or kept when it ended (a run
+    the solver stopped is kept in the table as "failed" with its message)."""
     case, level, tolerance, mode, output_dir = args
-    import logging
-
-    from ngslce.io import RestartError
-    from ngslce.run import RunFailed, run_scene
+    from ngslce.sweep import run_or_resume
 
     path = Path(output_dir) / f"{run_name(case, level, tolerance)}.h5"
-    if _finished(path):
-        return str(path)
-    this = scene(case, level, tolerance, mode)
-    try:
-        if path.exists():  # killed or interrupted: go on from its last checkpoint, into the same file
-            try:
-                run_scene(this, path, progress=False, restart_from=path)
-                return str(path)
-            except RestartError as err:
-                logging.getLogger(__name__).warning("%s: %s; running it from the start", path, err)
-        run_scene(this, path, progress=False)
-    except RunFailed as err:  # kept in the table as "failed" with its message
-        logging.getLogger(__name__).warning("%s", err)
+    run_or_resume(scene(case, level, tolerance, mode), path, anew_if_other=True)
     return str(path)
 
 

@@ -39,6 +39,7 @@ import multiprocessing
 import os
 import statistics
 import time
+import timeit
 from importlib import resources
 from pathlib import Path
 
@@ -71,13 +72,9 @@ def _set_bonuses(bonuses: dict) -> dict:
     return in_force
 
 
-def _median_time(action, repeats: int) -> float:
-    samples = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        action()
-        samples.append(time.perf_counter() - t0)
-    return statistics.median(samples)
+def _median(action, repeats: int) -> float:
+    """Median wall time (s) of one call of ``action`` over ``repeats`` calls."""
+    return statistics.median(timeit.repeat(action, number=1, repeat=repeats))
 
 
 def measure(name: str, steps: int, dt: float) -> dict:
@@ -109,8 +106,8 @@ def measure(name: str, steps: int, dt: float) -> dict:
         wall = time.perf_counter() - t0
         newton, u = solver.newton, model.state.vec
         res = u.CreateVector()
-        residual = _median_time(lambda: newton.form.Apply(u, res), 15)
-        jacobian = _median_time(lambda: newton.form.AssembleLinearization(u), 5)
+        residual = _median(lambda: newton.form.Apply(u, res), 15)
+        jacobian = _median(lambda: newton.form.AssembleLinearization(u), 5)
         # the heat the light has put into the beam: integral of T - T_0 over the beam (K mm^2)
         T = model.product.component(model.state, "T")
         heat = ng.Integrate(T - scene.heat.initial_temperature, model.mesh, order=2 * scene.mesh.solid_order + 14,

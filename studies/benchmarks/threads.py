@@ -33,6 +33,7 @@ import multiprocessing
 import os
 import statistics
 import time
+import timeit
 from pathlib import Path
 
 SCENE = Path(__file__).parents[1] / "scenes" / "fig5.toml"
@@ -48,13 +49,9 @@ DT = 5e-4  # s: fixed steps, the size the oscillating runs take between shadow s
 INTENSITY = 5e5  # W/m^2 on the Korpas law: the beam bends within the first steps
 
 
-def _median_time(action, repeats: int = REPEATS) -> float:
-    samples = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        action()
-        samples.append(time.perf_counter() - t0)
-    return statistics.median(samples)
+def _median(action, repeats: int = REPEATS) -> float:
+    """Median wall time (s) of one call of ``action`` over ``repeats`` calls."""
+    return statistics.median(timeit.repeat(action, number=1, repeat=repeats))
 
 
 def measure(level: str, threads: int, mkl_default: bool = False) -> dict:
@@ -89,17 +86,17 @@ def measure(level: str, threads: int, mkl_default: bool = False) -> dict:
         newton, u = solver.newton, model.state.vec
         res, du = u.CreateVector(), u.CreateVector()
         out = {"level": level, "threads": threads, "libraries": held, "dofs": model.product.space.ndof,
-               "residual_s": _median_time(lambda: newton.form.Apply(u, res)),
-               "jacobian_s": _median_time(lambda: newton.form.AssembleLinearization(u), 3)}
+               "residual_s": _median(lambda: newton.form.Apply(u, res)),
+               "jacobian_s": _median(lambda: newton.form.AssembleLinearization(u), 3)}
         newton.invalidate()
         newton.solve(model.state)  # a fresh factorisation of the current Jacobian, kept in newton
         factor = newton.inverse
-        out["refactorisation_s"] = _median_time(factor.Update, 3)
+        out["refactorisation_s"] = _median(factor.Update, 3)
 
         def back_substitution():
             du.data = factor * res
 
-        out["solve_s"] = _median_time(back_substitution)
+        out["solve_s"] = _median(back_substitution, REPEATS)
         out["step_s"] = statistics.median(steps)
     return out
 
