@@ -97,11 +97,18 @@ def judge_series(t, tip, power, length: float, discard_fraction: float = 0.25):
     return verdict(t, motion, length=length, power=power)
 
 
+#: snapshots a period needs for a regime's mode shape (a quarter period apart: the extremes of the
+#: swing are then sampled within 45 deg of phase)
+SNAPSHOTS_PER_PERIOD = 4
+
+
 def regime_mode(res: dict, regime, last: bool = False) -> tuple[int | None, float | None]:
     """The dominant cantilever mode of a regime's motion and its share of the dynamic deflection.
 
     From the snapshots taken within the regime (from its start on, with ``last``: the regime that ends
-    the record); (None, None) when the regime does not cycle or fewer than 4 snapshots fall in it.
+    the record); (None, None) when the regime does not cycle, fewer than 4 snapshots fall in it, or
+    they are too far apart to resolve its cycles (fewer than :data:`SNAPSHOTS_PER_PERIOD` per period:
+    shapes sampled at 10 ms showed a 47 Hz motion about a bent beam as "mode 1", the bend itself).
     """
     snaps = res.get("snapshots", {})
     if regime.kind != "cycles" or "outline" not in snaps or len(snaps["time"]) < 8:
@@ -110,6 +117,9 @@ def regime_mode(res: dict, regime, last: bool = False) -> tuple[int | None, floa
     if not last:
         keep &= snaps["time"] <= regime.t_end
     if keep.sum() < 4:
+        return None, None
+    spacing = float(np.median(np.diff(snaps["time"][keep])))
+    if regime.frequency > 0 and spacing * regime.frequency > 1.0 / SNAPSHOTS_PER_PERIOD:
         return None, None
     s, theta = centre_line_angles(res)
     try:

@@ -66,3 +66,20 @@ def test_verdict_with_shadows_and_its_row(tmp_path):
     assert np.isnan(row["mode"])  # no snapshots in this file
     assert all(isinstance(v, (str, int, float)) for v in row.values())
     assert "verdict: oscillating" in run.as_text()
+
+
+def test_a_regime_the_snapshots_do_not_resolve_has_no_mode(monkeypatch):
+    """Snapshots 10 ms apart cannot tell a 47 Hz motion's shape (the calibration's s = 3.6 run read it
+    as mode 1, the static bend): no mode; at 9 Hz (11 snapshots a period) the shapes are classified."""
+    from types import SimpleNamespace
+
+    from ngslce import summary
+
+    res = {"snapshots": {"time": np.arange(0.0, 1.0, 0.01), "outline": np.zeros((100, 4, 2))}}
+    classified = SimpleNamespace(mode=1, shares=np.array([0.9, 0.1]))
+    monkeypatch.setattr(summary, "centre_line_angles", lambda r: (np.linspace(0, 1, 4), np.zeros((100, 4))))
+    monkeypatch.setattr(summary, "classify_mode", lambda s, theta, quantity: classified)
+    fast = SimpleNamespace(kind="cycles", t_start=0.2, t_end=0.3, frequency=47.0)
+    slow = SimpleNamespace(kind="cycles", t_start=0.0, t_end=0.4, frequency=9.0)
+    assert summary.regime_mode(res, fast) == (None, None)
+    assert summary.regime_mode(res, slow) == (1, 0.9)
