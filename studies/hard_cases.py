@@ -115,7 +115,16 @@ CURL_FULL = {"analysis": {"end_time": 1.0}, "output": {"snapshot_interval": 0.02
 
 #: a stiff beam stroked at 100 Hz by a prescribed curvature (no heat), in Navier-Stokes water
 NS_STROKE = {"heat": {"enabled": False}, "light": {"enabled": False}, "fluid": {"model": "navier-stokes"},
-             "solid": {"youngs_modulus": 2e9}, "actuation": {"kind": "arc", "curvature": 175.0, "period": 0.01}}
+             "solid": {"youngs_modulus": 2e9}, "actuation": {"kind": "arc", "curvature": 175.0, "period": 0.01},
+             # a snapshot per ms: the tip edge turns < 110 deg between two, so its unwrapped rotation is
+             # right (every 5 ms, a +-170 deg stroke aliased to a "433 deg" curl)
+             "output": {"snapshot_interval": 1e-3}}
+#: the stroke near the beam's first resonance in water: E = 8 GPa puts it close to 67 Hz, so a 15 ms
+#: stroke to +-170 deg (curvature 500 /m over 6 mm) builds up a tip speed of ~3.4 m/s by 33 ms, 17x the
+#: paper's (measured on the demo mesh; a 100 Hz stroke of a 2 GPa beam, above resonance, follows only
+#: part of its prescribed bending: ~0.5 m/s at +-60 deg, ~1.1 m/s at +-170 deg)
+NS_RESONANT = _merge(NS_STROKE, {"solid": {"youngs_modulus": 8e9},
+                                 "actuation": {"curvature": 500.0, "period": 0.015}})
 
 CASES = [
     Case("intense light", "100,000 mW/cm^2 (5.6x the paper): far past the transition within ms",
@@ -149,12 +158,14 @@ CASES = [
     Case("viscosity 1 Pa s", "1000x more viscous: the beam creeps, viscous stresses dominate",
          {"fluid": {"viscosity": 1.0}},
          ci={"analysis": {"end_time": 0.02}}, full={"analysis": {"end_time": 0.3}}),
-    Case("Navier-Stokes at 10x the paper's speed", "convection at Re ~ 1e4: a 100 Hz stroke of a stiff "
-         "(E = 2 GPa) beam to +-60 deg, aiming at 10x the paper's ~0.2 m/s at the tip", NS_STROKE,
-         ci={"analysis": {"end_time": 0.01}}, full={"analysis": {"end_time": 0.04}}),
-    Case("Navier-Stokes, +-170 deg stroke", "the same stroke to +-170 deg (full only: the +-60 deg CI "
-         "variant above covers its start)", _merge(NS_STROKE, {"actuation": {"curvature": 500.0}}),
-         full={"analysis": {"end_time": 0.03}}, ci_runs=False, expect="stops cleanly"),
+    Case("Navier-Stokes at 10x the paper's speed", "convection at Re ~ 2e4 (3.3 m/s over 6 mm): a 67 Hz stroke to +-170 deg "
+         "of a stiff (E = 8 GPa) beam near its first resonance in water, past 10x the paper's ~0.18 m/s "
+         "at the tip (CI: its first 10 ms)", NS_RESONANT,
+         ci={"analysis": {"end_time": 0.01}}, full={"analysis": {"end_time": 0.045}}),
+    Case("Navier-Stokes, +-170 deg stroke", "a 100 Hz stroke of an E = 2 GPa beam to +-170 deg, above "
+         "resonance: the large rotation at high frequency (full only: the CI variant above covers a "
+         "stroke's start)", _merge(NS_STROKE, {"actuation": {"curvature": 500.0}}),
+         full={"analysis": {"end_time": 0.03}}, ci_runs=False),
     Case("gravity, L = 15 mm", "self-weight beyond the buckling length (~14 mm for Table 1 in water) and "
          "the light; static in CI", {"geometry": {"beam_length": 15e-3}, "gravity": {}},
          ci={"analysis": {"kind": "static"}, "mesh": {"beam_elements_along": 6, "fluid_h_max": 8e-3}},

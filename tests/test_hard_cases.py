@@ -134,8 +134,8 @@ def _check_details(rec):
         # the tip edge turned (clockwise) by the prescribed 330 deg, less the few degrees the physical
         # clamp's root rotation and the 8 coarse elements take off the exact arc (measured: 329, 328)
         assert -335 < rec["tip_rotation_deg"] < -320
-    elif name == "Navier-Stokes at 10x the paper's speed":  # faster than the paper's tips (measured 0.34 m/s)
-        assert rec["max_tip_speed"] > hc.PAPER_TIP_SPEED
+    elif name == "Navier-Stokes at 10x the paper's speed":  # 10 ms of the resonant build-up: already
+        assert rec["max_tip_speed"] > hc.PAPER_TIP_SPEED  # faster than the paper's tips
     elif name == "tip at the tank wall":
         assert "the beam came within" in rec["message"] and "of the tank's left wall" in rec["message"]
         assert "contact is not modelled" in rec["message"]
@@ -175,6 +175,8 @@ def test_hard_case_full_variant(tmp_path, name):
     case = CASES[name]
     rec = hc.judge(case, "full", tmp_path, hc.run_case(case, "full", tmp_path))
     assert rec["verdict"] == (case.expect_full or case.expect), rec
+    if name == "Navier-Stokes at 10x the paper's speed":  # what the case is for (measured: 3.4 m/s, 19x)
+        assert rec["max_tip_speed"] > 10 * hc.PAPER_TIP_SPEED
 
 
 def test_every_case_and_variant_has_its_own_results_file():
