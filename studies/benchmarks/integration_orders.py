@@ -55,7 +55,8 @@ SETTINGS = {"reference": REFERENCE, "shipped": {},
             "fluid 1": {"fluid": 1}, "fluid 0": {"fluid": 0},
             "mesh motion 1": {"mesh_motion": 1}, "mesh motion 0": {"mesh_motion": 0},
             "elasticity 0": {"elasticity": 0},
-            "source 4": {"source": 4}, "source 2": {"source": 2}}
+            "source 4": {"source": 4}, "source 2": {"source": 2},
+            "all lowered": {"fluid": 0, "mesh_motion": 0, "elasticity": 0, "source": 4}}
 INTENSITY = 3.5e5  # W/m^2: the demo's, on the Korpas law
 
 

@@ -45,6 +45,7 @@ from ngslce.analysis import dominant_frequencies
 from ngslce.driver import advance
 from ngslce.scene import load_scene
 from ngslce.simulation import Model
+from ngslce.threads import hold_library_threads
 from ngslce.transient import TransientSolver
 
 JSON_PATH = Path(__file__).resolve().parents[2] / "doc" / "data" / "oscillation_cost.json"
@@ -137,6 +138,7 @@ def main() -> None:
     args = parser.parse_args()
     load_before = os.getloadavg()
     ng.SetNumThreads(args.threads)
+    print(hold_library_threads(args.threads))  # as ngslce.run does
     results = []
     with ng.TaskManager():
         for config in args.configs.split(","):

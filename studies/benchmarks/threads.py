@@ -2,20 +2,22 @@
 
 On the Fig. 5 scene (submerged 6 mm beam, Stokes, the light and its shadow) at the convergence study's
 three space levels (quick 7.2k, default 10.6k, fine 26.3k dofs), after a few fixed steps (the state of
-a bent, moving beam), each in a fresh process with the given thread count for NGSolve's task manager,
-MKL (pardiso) and OpenBLAS alike:
+a bent, moving beam), each in a fresh process with the given thread count for NGSolve's task manager
+and MKL (pardiso), the OpenBLAS pools at one (``ngslce.threads.hold_library_threads``):
 
 * residual: one evaluation of the nonlinear form (``Apply``), what every Newton iteration pays;
 * Jacobian: its assembly (``AssembleLinearization``);
 * refactorisation: pardiso's numerical factorisation in the kept ordering (``Update``);
 * solve: one back-substitution with that factorisation;
-* step: a whole time step of the time loop (median of the last steps).
+* step: a whole time step of the time loop (the mean over 8 steps, which take the same Newton, GMRES
+  and refactorisation path at either thread count).
 
 Prints each time (median of its repeats) and the ratio 1 thread / 2 threads per operation and level,
 and as its last line ``2 threads pay (step 1T / 2T): quick <a>x, default <b>x, fine <c>x``. With
-``--mkl-default`` the one-thread runs leave MKL at its own default (all cores), as a scene with
-``solver.threads = 1`` did before ngslce held MKL to the scene's threads. ``--json`` writes
-doc/data/threads.json. Time it on a quiet machine: a second process on the 2 cores measures the load.
+``--library-defaults`` every run leaves the BLAS / OpenMP pools (MKL, the OpenBLAS builds of ngsolve,
+numpy and scipy) at their own defaults (all cores, spinning when idle), as runs did before
+``ngslce.threads`` held them. ``--json`` writes doc/data/threads.json (with ``--library-defaults``:
+doc/data/threads_library_defaults.json). Time it on a quiet machine: a second process on the 2 cores measures the load.
 
 Cost: about 2 minutes on 2 cores (the fine level dominates).
 
@@ -44,7 +46,7 @@ LEVELS = {
     "default": {},
     "fine": {"beam_elements_along": 36, "beam_elements_across": 4, "fluid_order": 3, "fluid_h_beam": 0.2e-3},
 }
-WARMUP_STEPS, TIMED_STEPS, REPEATS = 4, 4, 5
+WARMUP_STEPS, TIMED_STEPS, REPEATS = 4, 8, 5
 DT = 5e-4  # s: fixed steps, the size the oscillating runs take between shadow switches
 INTENSITY = 5e5  # W/m^2 on the Korpas law: the beam bends within the first steps
 
@@ -54,7 +56,7 @@ def _median(action, repeats: int = REPEATS) -> float:
     return statistics.median(timeit.repeat(action, number=1, repeat=repeats))
 
 
-def measure(level: str, threads: int, mkl_default: bool = False) -> dict:
+def measure(level: str, threads: int, library_defaults: bool = False) -> dict:
     """The operations' times (s) on ``level`` with ``threads`` threads (run in a fresh process)."""
     import ngsolve as ng
 
@@ -63,7 +65,7 @@ def measure(level: str, threads: int, mkl_default: bool = False) -> dict:
     from ngslce.threads import hold_library_threads
     from ngslce.transient import TransientSolver
 
-    held = "MKL at its default" if mkl_default else hold_library_threads(threads)
+    held = "library pools at their defaults" if library_defaults else hold_library_threads(threads)
     base = load_scene(SCENE)
     law = dataclasses.replace(base.solid.stretch_law, kind="korpas-fit", temperature_scale=1.0)
     scene = base.replace(mesh=dataclasses.replace(base.mesh, **LEVELS[level]),
@@ -97,7 +99,7 @@ def measure(level: str, threads: int, mkl_default: bool = False) -> dict:
             du.data = factor * res
 
         out["solve_s"] = _median(back_substitution, REPEATS)
-        out["step_s"] = statistics.median(steps)
+        out["step_s"] = sum(steps) / len(steps)  # the mean: plain, GMRES and refactorising steps alike
     return out
 
 
@@ -105,27 +107,27 @@ def _in_process(args):
     return measure(*args)
 
 
-def run(levels, mkl_default: bool = False) -> list[dict]:
+def run(levels, library_defaults: bool = False) -> list[dict]:
     """Every (level, threads) in its own process, so that no thread pool outlives its setting."""
     records = []
     ctx = multiprocessing.get_context("spawn")
     for level in levels:
         for threads in (1, 2):
             with ctx.Pool(1) as pool:
-                records.append(pool.apply(_in_process, ((level, threads, mkl_default and threads == 1),)))
+                records.append(pool.apply(_in_process, ((level, threads, library_defaults),)))
     return records
 
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--levels", default="quick,default,fine")
-    parser.add_argument("--mkl-default", action="store_true", help="leave MKL's threads at its default in "
-                        "the one-thread runs")
+    parser.add_argument("--library-defaults", action="store_true", help="leave the BLAS / OpenMP pools at "
+                        "their defaults")
     parser.add_argument("--json", action="store_true", help=f"write the records to {JSON_PATH}")
     args = parser.parse_args(argv)
     levels = args.levels.split(",")
     load_before = os.getloadavg()[0]
-    records = run(levels, args.mkl_default)
+    records = run(levels, args.library_defaults)
     ops = ("residual_s", "jacobian_s", "refactorisation_s", "solve_s", "step_s")
     print(f"{'level':>8} {'dofs':>6} {'threads':>7} " + " ".join(f"{o[:-2]:>16}" for o in ops))
     for r in records:
@@ -138,10 +140,11 @@ def main(argv=None) -> None:
     if args.json:
         from ngslce.io import git_commit
 
-        JSON_PATH.write_text(json.dumps({"source": "studies/benchmarks/threads.py", "commit": git_commit(),
+        path = JSON_PATH.with_name("threads_library_defaults.json") if args.library_defaults else JSON_PATH
+        path.write_text(json.dumps({"source": "studies/benchmarks/threads.py", "commit": git_commit(),
                                          "load_average_start_end": [load_before, os.getloadavg()[0]],
                                          "records": records, "ratios_1t_over_2t": ratios}, indent=1) + "\n")
-        print(f"wrote {JSON_PATH}")
+        print(f"wrote {path}")
     print("2 threads pay (step 1T / 2T): " + ", ".join(f"{lv} {ratios[lv]['step']:.2f}x" for lv in levels))
 
 
