@@ -8,6 +8,14 @@ Spontaneous stretch (paper eq. 3, 4, 20). Three laws, chosen by ``[solid.stretch
   g(T) = 1 - a (T - 295.15 K) - D / (1 + exp(-(T - T_c)/w)), a = 1.24e-3 1/K, D = 0.406,
   T_c = 378.25 K (105.1 C), w = 4.23 K, and lambda_par(T) = g(T) / g(T_ref). The paper's own law comes
   from experiments it does not publish.
+* ``paper-calibrated``: the Korpas fit with its temperature rise scaled by s* =
+  :data:`PAPER_CALIBRATED_SCALE`, fitted (studies/calibrate_paper_law.py, doc/calibration.md) to the
+  paper's Fig. 5 (L = 6 mm, 18,000 mW/cm^2: a first-mode oscillation at 9.5 Hz), as close to 9.5 Hz as
+  a sustained first mode of this one-parameter family reaches: a material with the Korpas contraction
+  curve reached at s* times less heating (the nematic-isotropic step at T_ref + (T_c - T_ref)/s*). Its effective temperature is held, smoothly
+  (a softplus of width :data:`CAP_WIDTH`), below the Korpas data's last temperature
+  :data:`KORPAS_DATA_MAXIMUM` (120 C, 52 % contraction), so the contraction stays within what the
+  measured LCE showed instead of following the linear part beyond its data.
 * ``table``: monotone piecewise-cubic (PCHIP) interpolation of (T, lambda) pairs, constant outside.
 * ``linear``: lambda_par = max(1 - a (T - T_ref), lambda_min).
 
@@ -41,6 +49,15 @@ from scipy.interpolate import PchipInterpolator
 
 #: Temperature (K) at which the Korpas et al. contraction data were normalised (22 C).
 KORPAS_DATA_REFERENCE = 295.15
+#: The Korpas et al. data's highest temperature (K, 120 C): the paper-calibrated law goes no further.
+KORPAS_DATA_MAXIMUM = 393.15
+#: Width (K) of the paper-calibrated law's smooth cap: at 12 K below the cap it moves the effective
+#: temperature by 2 e^-6 K = 5e-3 K (the Fig. 5 scene's hottest effective temperature, 381 K).
+CAP_WIDTH = 2.0
+#: The paper-calibrated law's temperature scale s*, fitted by studies/calibrate_paper_law.py (the
+#: largest scale whose Fig. 5 scene keeps a first-mode oscillation: 8.29 Hz against the paper's 9.5;
+#: doc/calibration.md); tests/test_materials.py holds it to doc/data/calibration.json.
+PAPER_CALIBRATED_SCALE = 2.8
 
 
 def _is_cf(value) -> bool:
@@ -115,8 +132,34 @@ class ScaledLaw:
         return self.law(self.t_ref + self.scale * (temperature - self.t_ref))
 
 
+class CappedLaw:
+    """``law`` at T_ref + s (T - T_ref), that effective temperature held smoothly below ``t_max``:
+    T_eff = t_max - softplus(t_max - T_ref - s (T - T_ref)), softplus(z) = w log(1 + e^{z/w})."""
+
+    def __init__(self, law, reference_temperature, scale, t_max, width):
+        self.law, self.t_ref, self.scale, self.t_max, self.width = law, reference_temperature, scale, t_max, width
+
+    def effective_temperature(self, temperature):
+        """T_eff (K) of ``temperature`` (K): ndarray or CoefficientFunction."""
+        z = (self.t_max - self.t_ref - self.scale * (temperature - self.t_ref)) / self.width
+        if _is_cf(z):  # softplus written so that neither branch overflows: max(z, 0) + log(1 + e^-|z|)
+            softplus = ng.IfPos(z, z, 0) + ng.log(1 + ng.exp(-ng.IfPos(z, z, -z)))
+        else:
+            softplus = np.logaddexp(0.0, z)
+        return self.t_max - self.width * softplus
+
+    def __call__(self, temperature):
+        """lambda_par at ``temperature`` (K): ndarray or CoefficientFunction."""
+        return self.law(self.effective_temperature(temperature))
+
+
 def make_stretch_law(law):
     """Build the law described by a :class:`ngslce.scene.StretchLaw` (temperatures in K)."""
+    if law.kind == "paper-calibrated":
+        korpas = KorpasFit(law.reference_temperature, law.linear_coefficient, law.transition_drop,
+                           law.transition_temperature, law.transition_width)
+        return CappedLaw(korpas, law.reference_temperature, PAPER_CALIBRATED_SCALE * law.temperature_scale,
+                         KORPAS_DATA_MAXIMUM, CAP_WIDTH)
     if law.kind == "korpas-fit":
         built = KorpasFit(law.reference_temperature, law.linear_coefficient, law.transition_drop,
                           law.transition_temperature, law.transition_width)

@@ -1,10 +1,14 @@
 """Spontaneous-stretch laws: the default fit against the measured data, and CF == numpy evaluation."""
 
+import json
+from pathlib import Path
+
 import numpy as np
 import ngsolve as ng
 import pytest
 
-from ngslce.materials import KorpasFit, LinearLaw, TableLaw, make_stretch_law
+from ngslce.materials import (CAP_WIDTH, KORPAS_DATA_MAXIMUM, PAPER_CALIBRATED_SCALE, CappedLaw, KorpasFit,
+                              LinearLaw, TableLaw, make_stretch_law)
 from ngslce.scene import loads_scene
 
 # Measured means of Korpas et al. 2021 (doc/design.md §1), temperatures in C, normalised at 22 C.
@@ -31,6 +35,7 @@ def test_default_reference_is_the_initial_temperature():
     KorpasFit(293.15, 1.24e-3, 0.406, 378.25, 4.23),
     TableLaw([290, 320, 360, 390, 420], [1.0, 0.97, 0.9, 0.55, 0.5], 293.15),
     LinearLaw(293.15, 2e-3, 0.6),
+    CappedLaw(KorpasFit(293.15, 1.24e-3, 0.406, 378.25, 4.23), 293.15, 3.0, KORPAS_DATA_MAXIMUM, CAP_WIDTH),
 ])
 def test_coefficient_function_equals_numpy(law):
     mesh = ng.Mesh(ng.unit_square.GenerateMesh(maxh=0.5))
@@ -105,3 +110,41 @@ def test_a_scaled_law_moves_as_the_plain_law_at_the_scaled_intensity():
     assert np.abs(tip_1).max() > 0.05  # mm: the beam bends
     assert tip_s == pytest.approx(tip_1, rel=1e-7, abs=1e-9)
     assert 4.0 * t_s == pytest.approx(t_1, rel=1e-7, abs=1e-7)
+
+
+CALIBRATION = Path(__file__).resolve().parents[1] / "doc" / "data" / "calibration.json"
+
+
+def test_the_shipped_scale_is_the_fitted_one():
+    """PAPER_CALIBRATED_SCALE is typed in ngslce/materials.py; the study fitted it (doc/data/calibration.json,
+    rounded to three digits there): the two must not drift apart."""
+    fitted = json.loads(CALIBRATION.read_text())
+    assert fitted["scale"] == PAPER_CALIBRATED_SCALE
+
+
+def test_the_paper_calibrated_law_keeps_the_shape_of_measured_lce():
+    """Monotone (no re-expansion on heating), smooth, 1 at T_ref, and its contraction bounded by the
+    Korpas data's at their last temperature (120 C, ~52 %) however hot the beam gets; below the cap it
+    is the Korpas fit at the scaled rise (the cap moves T_eff by < 1e-2 K 12 K below it)."""
+    law = make_stretch_law(loads_scene('[solid.stretch_law]\nkind = "paper-calibrated"').solid.stretch_law)
+    korpas = KorpasFit(293.15, 1.24e-3, 0.406, 378.25, 4.23)
+    t = np.linspace(293.15, 293.15 + 400.0, 40001)
+    lam = law(t)
+    assert lam[0] == pytest.approx(1.0, abs=1e-12)
+    assert np.all(np.diff(lam) <= 1e-15)  # monotone
+    floor = float(korpas(np.array(KORPAS_DATA_MAXIMUM)))
+    assert floor == pytest.approx(0.4867, abs=0.012)  # the data at 120 C, within the fit's rms misfit
+    assert lam.min() >= floor - 1e-12 and lam[-1] == pytest.approx(floor, abs=1e-9)
+    # smooth: the slope changes by less than its own scale over one step of the fine grid (no kink)
+    slope = np.diff(lam) / np.diff(t)
+    assert np.abs(np.diff(slope)).max() < 1e-2 * np.abs(slope).max()
+    below = t < 293.15 + (KORPAS_DATA_MAXIMUM - 12.0 - 293.15) / PAPER_CALIBRATED_SCALE
+    scaled = korpas(293.15 + PAPER_CALIBRATED_SCALE * (t[below] - 293.15))
+    assert lam[below] == pytest.approx(scaled, abs=2e-4)  # the slope there, < 0.02 /K, times 5e-3 K
+
+
+def test_the_paper_calibrated_law_takes_no_korpas_parameters():
+    from ngslce.scene import SceneError
+
+    with pytest.raises(SceneError, match="transition_temperature"):
+        loads_scene('[solid.stretch_law]\nkind = "paper-calibrated"\ntransition_temperature = 360.0')

@@ -132,3 +132,21 @@ def test_convergence_chatter_and_accuracy_cost_studies_ci_mode(tmp_path):
     finest = [r for r in rows if r["value"] in (1e-3, 8)]
     assert all(r["frequency_error"] == 0 or np.isnan(r["frequency_error"]) for r in finest)
     assert cost.plot(tmp_path / "cost", "ci").exists()
+
+
+def test_calibration_study_ci_mode_and_its_fit(tmp_path):
+    """The calibration study's CI mode (two 0.03 s runs on a coarse mesh: no cycles yet, so no fit), and
+    its fit rule on given points: linear between the bracketing first-mode runs, else the closest run."""
+    cal = load("calibrate_paper_law")
+    out = cal.run("ci", tmp_path)
+    assert [x["scale"] for x in out["ladder"]] == [2.8, 3.6]
+    assert all(x["status"] == "completed" and not x["qualifies"] for x in out["ladder"])
+    assert out["scale"] is None  # nothing to fit: the table says so, no value is invented
+    assert "| korpas-fit, scaled | 2.8 |" in cal.markdown_table(out)
+    assert cal.plot(tmp_path, "ci").exists()
+    reached = cal.fit([(2.8, 8.4), (3.0, 8.8), (3.4, 9.6)])
+    assert reached["reached"] and reached["bracket"] == [3.0, 3.4]
+    assert reached["scale"] == pytest.approx(3.0 + 0.7 / 2.0)  # 8.8 Hz + 2 Hz per unit of s
+    short = cal.fit([(2.8, 8.4), (3.0, 8.8)])
+    assert not short["reached"] and short["scale"] == 3.0 and short["slope_hz_per_unit_scale"] == pytest.approx(2.0)
+    assert cal.fit([]) is None

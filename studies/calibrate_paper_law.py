@@ -1,0 +1,345 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+# ---
+
+# %% [markdown]
+# # A lambda_par(T) law calibrated to the paper: one parameter fitted to Fig. 5's 9.5 Hz
+#
+# **What it shows.** The paper's spontaneous-stretch law comes from experiments it does not publish.
+# With our default, the Korpas et al. fit (doc/design.md §1), the paper's own Fig. 5 scene (L = 6 mm,
+# 18,000 mW/cm^2, submerged, self-shadowing) bends to a static ~45 deg. This study fits ONE parameter to
+# ONE observation of the paper: Fig. 5's first-mode self-oscillation at 9.5 Hz. The parameter is the
+# law's temperature scale s (`solid.stretch_law.temperature_scale`): lambda_s(T) = lambda(T_ref +
+# s (T - T_ref)), the Korpas material's contraction curve reached at s times less heating -- an LCE
+# with the same total contraction (bounded by the Korpas data's ~41 % step plus the linear part) and a
+# lower transition temperature (T_c - T_ref divided by s) and its total contraction held within the
+# Korpas data's 52 % at 120 C (the law's effective temperature is capped smoothly there). The shape of
+# the curve is kept: monotone, smooth, bounded contraction (tests/test_materials.py checks them).
+#
+# **Why one parameter is enough, and what it cannot change.** The heat problem is linear in T - T_env
+# with a source proportional to J_o (ngslce/materials.py): the scene with s at J_o moves exactly as the
+# Korpas scene at s J_o. So s is fixed by where the Korpas scenes reach 9.5 Hz, and every other
+# result of the paper (thresholds in L, modes, gravity) is a prediction of the calibrated law, not a
+# fit. Under any s the dynamics are those of the Korpas map, read on a rescaled intensity axis.
+#
+# **How.** `run()` runs the Fig. 5 scene (default mesh, time tolerance 1e-3, 1 s) at the scales of
+# `LADDER` and measures each run's first regime of cycles (ngslce.cycles regimes, from t = 0): its
+# frequency, amplitude, cycles and mode (ngslce.summary.regime_mode). A run *oscillates in the first
+# mode*, the paper's observation, when that regime is mode 1 with at least `MIN_CYCLES` cycles, slower
+# than the beam's first natural frequency in vacuum (water only lowers it). Among
+# those runs, s* is where the frequency is 9.5 Hz, linear between the two scales that bracket it,
+# rounded to three digits; if no pair brackets it (the family cannot reach 9.5 Hz in a sustained first
+# mode), s* is the run closest to it, and the residual says by how much the family falls short.
+# `ngslce.materials.PAPER_CALIBRATED_SCALE` (the law `kind = "paper-calibrated"`) is set to s* by hand
+# (tests/test_materials.py checks that it is the value in doc/data/calibration.json); run again, the
+# study runs the shipped law itself (its cap at 120 C included) to confirm it, and `write_json()` writes
+# doc/data/calibration.json: the ladder, s*, the shipped law's frequency and its residual, the slope
+# df/ds of the qualifying runs and the change of s that moves the frequency by 1 %.
+#
+# **Result (default mesh, 1 s; doc/calibration.md has the table).** The first-mode frequency rises
+# with s but saturates near 9 Hz while the first-mode regime shortens: at s = 3.2 only two large
+# cycles at ~9.0 Hz come before a ~90 Hz third-mode flutter at the light axis, and at s = 3.6 the beam
+# goes straight to the flutter. 9.5 Hz in a sustained first mode is beyond this one-parameter family
+# on this mesh; s* is the largest scale that keeps it (doc/calibration.md).
+#
+# **Cost (measured).** "full": 4-5 runs of 1 s on the default mesh (10.6k dofs), ~20-30 min each on
+# one core. "ci": two 0.03 s runs on a coarse mesh (~1 min): exercises the script, no cycles yet.
+# Run: `python studies/calibrate_paper_law.py [--ci] [--jobs 2] [-o DIR]`.
+
+# %%
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
+DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
+TARGET_FREQUENCY = 9.5  # Hz: the paper's Fig. 5, L = 6 mm at 18,000 mW/cm^2, first mode
+PAPER_INTENSITY = 1.8e5  # W/m^2 (18,000 mW/cm^2)
+#: temperature scales run. The convergence study's Korpas runs give the first cycles' frequency
+#: 6.2-6.4 Hz at 3.5e5 W/m^2 (s = 1.94 at the paper's J_o) and 8.34-8.37 Hz at 5e5 (s = 2.78), rising
+#: ~2.6 Hz per unit of s: 9.5 Hz near s = 3.2 by extrapolation (it saturates instead: measured)
+LADDER = (2.8, 3.0, 3.2, 3.6)
+MODES = {"full": {"ladder": LADDER, "end_time": 1.0, "mesh": {}},
+         "ci": {"ladder": (2.8, 3.6), "end_time": 0.03,
+                "mesh": {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3}}}
+#: a first-mode regime of this many cycles is an oscillation, not a transient: the paper's Fig. 5
+#: shows the tip cycling steadily (fewer, e.g. the two cycles at s = 3.2 before the flutter, are an
+#: overshoot and its rebound)
+MIN_CYCLES = 4
+
+
+#: the results file of the shipped law's own run (kind = "paper-calibrated")
+CONFIRMATION = "paper-calibrated"
+
+
+def run_name(scale: float | None) -> str:
+    return CONFIRMATION if scale is None else f"scale{scale:.4g}"
+
+
+def scene(scale: float, mode="full"):
+    """The Fig. 5 scene with the Korpas fit scaled by ``scale``, the paper's intensity, one thread."""
+    from ngslce.scene import load_scene
+
+    m = MODES[mode]
+    s = load_scene(SCENE)
+    law = dataclasses.replace(s.solid.stretch_law, kind="korpas-fit", temperature_scale=scale)
+    return s.replace(name=run_name(scale), mesh=dataclasses.replace(s.mesh, **m["mesh"]),
+                     solid=dataclasses.replace(s.solid, stretch_law=law),
+                     light=dataclasses.replace(s.light, peak_intensity=PAPER_INTENSITY),
+                     analysis=dataclasses.replace(s.analysis, end_time=m["end_time"]),
+                     solver=dataclasses.replace(s.solver, threads=1),
+                     output=dataclasses.replace(s.output, png=False))
+
+
+def _status(path: Path) -> str | None:
+    from ngslce.sweep import results_status
+
+    return results_status(path)
+
+
+def _run_one(args) -> str:
+    """Run one scale into ``output_dir``; a killed run goes on from its checkpoint, a finished one is kept."""
+    scale, mode, output_dir = args
+    from ngslce.sweep import run_or_resume
+
+    path = Path(output_dir) / f"{run_name(scale)}.h5"
+    run_or_resume(shipped_scene(mode) if scale is None else scene(scale, mode), path, anew_if_other=True)
+    return str(path)  # a failed run is kept as "failed": measure() says so
+
+
+# %%
+def measure(path: Path) -> dict:
+    """The run's first regime of cycles: frequency (Hz), amplitude (mm), cycles, mode, and whether it
+    is a first-mode oscillation (``qualifies``: mode 1, at least MIN_CYCLES cycles)."""
+    from ngslce.io import read_results
+    from ngslce.summary import judge_series, regime_mode
+
+    res = read_results(path)
+    ts = res["timeseries"]
+    out = {"status": _status(path), "end_time_s": float(ts["time"][-1]), "dofs": int(res["model"]["attrs"]["dofs"]),
+           "wall_s": float(res["model"]["attrs"].get("wall_time_s", sum(ts["wall_time"]))),
+           "frequency_hz": None, "amplitude_mm": None, "cycles": 0, "shadowed": 0, "mode": None,
+           "regime": "", "qualifies": False, "regimes": []}
+    # the direction of motion from the whole record (the first cycles are what is measured)
+    judged = judge_series(ts["time"], ts["tip_displacement"], ts.get("absorbed_power"),
+                          float(res["mesh"]["beam_x2"][-1]), discard_fraction=0.0)
+    out["regimes"] = [r.describe() for r in judged.regimes]
+    first = next((r for r in judged.regimes if r.kind == "cycles"), None)
+    if first is not None:
+        mode, _ = regime_mode(res, first)
+        out.update(frequency_hz=float(first.frequency), amplitude_mm=1e3 * float(first.amplitude),
+                   cycles=int(first.cycles), shadowed=int(first.shadowed), mode=mode, regime=first.describe(),
+                   qualifies=bool(mode == 1 and first.cycles >= MIN_CYCLES and first.frequency < _dry_first_mode(res)))
+    return out
+
+
+def _dry_first_mode(res: dict) -> float:
+    """The scene's first cantilever frequency in vacuum (Hz, Euler-Bernoulli; 18.6 Hz for Table 1).
+
+    Water's added mass lowers every natural frequency, so a regime faster than this is not the first
+    mode, whatever the shape fit says: the s = 3.6 run's 47 Hz cycles ride on the beam's bending
+    towards the light, which the snapshots (4.3 a period) read as mode 1.
+    """
+    from ngslce.modal import euler_bernoulli_frequencies
+    from ngslce.scene import loads_scene
+
+    return float(euler_bernoulli_frequencies(loads_scene(res["scene"]), 1)[0])
+
+
+def fit(points: list[tuple[float, float]], target: float = TARGET_FREQUENCY) -> dict | None:
+    """s* from (scale, frequency in Hz) of the runs that oscillate in the first mode.
+
+    Linear between the two scales that bracket ``target`` (``reached`` True); if none do, the scale
+    whose frequency is closest to it (``reached`` False: the family falls short; no extrapolation).
+    The slope df/ds is that of the qualifying runs next to s*; None with fewer than one point.
+    """
+    pts = sorted(points)
+    if not pts:
+        return None
+    for (s0, f0), (s1, f1) in zip(pts, pts[1:]):
+        if (f0 - target) * (f1 - target) <= 0 and f0 != f1:
+            slope = (f1 - f0) / (s1 - s0)
+            return {"scale": s0 + (target - f0) / slope, "slope_hz_per_unit_scale": slope,
+                    "bracket": [s0, s1], "reached": True}
+    best = min(range(len(pts)), key=lambda i: abs(pts[i][1] - target))
+    near = pts[max(best - 1, 0):best + 2] if len(pts) > 1 else []
+    slope = (near[-1][1] - near[0][1]) / (near[-1][0] - near[0][0]) if len(near) > 1 else None
+    return {"scale": pts[best][0], "slope_hz_per_unit_scale": slope, "bracket": None, "reached": False}
+
+
+def calibrated_scale(fitted: dict) -> float:
+    """s* rounded to three significant digits: the value shipped and confirmed by its own run."""
+    return float(f"{fitted['scale']:.3g}")
+
+
+def shipped_scene(mode="full"):
+    """The Fig. 5 scene with the shipped law, ``kind = "paper-calibrated"``, at the paper's intensity."""
+    s = scene(1.0, mode)
+    law = dataclasses.replace(s.solid.stretch_law, kind="paper-calibrated", temperature_scale=1.0)
+    return s.replace(name=CONFIRMATION, solid=dataclasses.replace(s.solid, stretch_law=law))
+
+
+def run(mode="full", output_dir=".", jobs: int = 1) -> dict:
+    """The ladder, then, once ngslce ships s* as PAPER_CALIBRATED_SCALE, the confirmation run of the
+    shipped law; returns :func:`results`."""
+    from ngslce.materials import PAPER_CALIBRATED_SCALE
+
+    Path(output_dir).mkdir(parents=True, exist_ok=True)
+    work = [(s, mode, str(output_dir)) for s in MODES[mode]["ladder"]]
+    if jobs <= 1:
+        for w in work:
+            _run_one(w)
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            list(pool.map(_run_one, work))
+    fitted = fit(_points(output_dir, MODES[mode]["ladder"]))
+    if fitted is not None:
+        if calibrated_scale(fitted) == PAPER_CALIBRATED_SCALE:
+            _run_one((None, mode, str(output_dir)))
+        else:
+            print(f"the ladder fits s* = {calibrated_scale(fitted):g}; ngslce.materials ships "
+                  f"PAPER_CALIBRATED_SCALE = {PAPER_CALIBRATED_SCALE:g}: set it to s*, then run again to "
+                  "confirm the shipped law")
+    return results(output_dir, mode)
+
+
+def _points(output_dir, scales) -> list[tuple[float, float]]:
+    """(scale, frequency) of the completed runs that oscillate in the first mode."""
+    pts = []
+    for s in scales:
+        path = Path(output_dir) / f"{run_name(s)}.h5"
+        if path.exists():
+            m = measure(path)
+            if m["qualifies"] and m["status"] == "completed":
+                pts.append((s, m["frequency_hz"]))
+    return pts
+
+
+def results(output_dir=".", mode="full") -> dict:
+    """Everything calibration.json holds, from the results files alone."""
+    ladder = MODES[mode]["ladder"]
+    runs = [{"scale": s, **measure(Path(output_dir) / f"{run_name(s)}.h5")} for s in ladder
+            if (Path(output_dir) / f"{run_name(s)}.h5").exists()]
+    out = {"target_frequency_hz": TARGET_FREQUENCY, "paper_intensity_w_m2": PAPER_INTENSITY,
+           "law": "korpas-fit", "ladder": runs, "fitted_scale": None, "scale": None, "confirmation": None}
+    fitted = fit(_points(output_dir, ladder))
+    if fitted is None:
+        return out
+    s_star = calibrated_scale(fitted)
+    slope = fitted["slope_hz_per_unit_scale"]
+    if slope is None:  # one first-mode run: the slope of the first-mode cycles however few, next to s*
+        few = sorted((x["scale"], x["frequency_hz"]) for x in runs if x["mode"] == 1 and x["frequency_hz"]
+                     and x["frequency_hz"] < TARGET_FREQUENCY * 2 and x["scale"] >= s_star)[:2]
+        if len(few) == 2 and few[0][0] == s_star:
+            slope = (few[1][1] - few[0][1]) / (few[1][0] - few[0][0])
+            out["slope_from"] = f"first-mode cycles at s = {few[0][0]:g} and {few[1][0]:g} (the latter too few to count)"
+    out.update(fitted_scale=fitted["scale"], scale=s_star, bracket=fitted["bracket"], reached=fitted["reached"],
+               min_cycles=MIN_CYCLES, slope_hz_per_unit_scale=slope,
+               scale_change_per_percent_frequency=None if not slope else 0.01 * TARGET_FREQUENCY / slope,
+               korpas_equivalent_intensity_w_m2=s_star * PAPER_INTENSITY)
+    path = Path(output_dir) / f"{CONFIRMATION}.h5"
+    if path.exists():
+        from ngslce.materials import PAPER_CALIBRATED_SCALE
+
+        m = measure(path)
+        out["confirmation"] = {"law": "paper-calibrated", "scale": PAPER_CALIBRATED_SCALE, **m}
+        if m["frequency_hz"] is not None:
+            out["residual_hz"] = m["frequency_hz"] - TARGET_FREQUENCY
+    return out
+
+
+def write_json(output_dir=".", mode="full", path=None) -> Path:
+    """doc/data/calibration.json and, beside it, calibration_table.md (doc/calibration.md includes it)."""
+    path = Path(path) if path is not None else DOC_DATA / "calibration.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    r = results(output_dir, mode)
+    path.write_text(json.dumps(r, indent=1, default=_plain) + "\n")
+    path.with_name(path.stem + "_table.md").write_text(markdown_table(r))
+    return path
+
+
+def markdown_table(r: dict) -> str:
+    """The runs (ladder and the shipped law's own) as a markdown table, then the fit."""
+    def cell(x, fmt):
+        return "" if x is None else format(x, fmt)
+
+    lines = ["| law | s | Korpas-equivalent J_o (W/m^2) | status | first regime of cycles | frequency (Hz) "
+             "| amplitude (mm) | mode | first-mode oscillation | dofs | wall (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    rows = [("korpas-fit, scaled", x) for x in r["ladder"]]
+    if r.get("confirmation"):
+        rows.append(("paper-calibrated (shipped)", r["confirmation"]))
+    for law, x in rows:
+        lines.append(f"| {law} | {x['scale']:g} | {x['scale'] * r['paper_intensity_w_m2']:.3g} | {x['status']} "
+                     f"| {x['regime']} | {cell(x['frequency_hz'], '.3f')} | {cell(x['amplitude_mm'], '.3f')} "
+                     f"| {cell(x['mode'], 'd')} | {'yes' if x['qualifies'] else 'no'} | {x['dofs']} "
+                     f"| {x['wall_s']:.0f} |")
+    lines += ["", "Regimes of each run (from t = 0):", ""]
+    lines += [f"- s = {x['scale']:g}: " + "; ".join(x["regimes"]) for x in r["ladder"]]
+    if r.get("scale") is not None:
+        slope = r["slope_hz_per_unit_scale"]
+        how = (f"between s = {r['bracket'][0]:g} and {r['bracket'][1]:g}" if r["reached"] else
+               f"no pair of first-mode runs brackets {r['target_frequency_hz']:g} Hz: the closest run")
+        lines += ["", f"- s* = {r['fitted_scale']:.4f} ({how}), shipped as {r['scale']:g}"
+                  + ("" if not slope else f"; slope df/ds = {slope:.3f} Hz"
+                     + (f" (from the {r['slope_from']})" if r.get("slope_from") else "")
+                     + f"; 1 % of the frequency is a change of {r['scale_change_per_percent_frequency']:.4f} in s")
+                  + "."]
+        if r.get("residual_hz") is not None:
+            lines.append(f"- the shipped law's own run: {r['confirmation']['frequency_hz']:.3f} Hz, residual "
+                         f"{r['residual_hz']:+.3f} Hz ({100 * r['residual_hz'] / r['target_frequency_hz']:+.2f} %) "
+                         f"against the paper's {r['target_frequency_hz']:g} Hz.")
+    return "\n".join(lines) + "\n"
+
+
+def _plain(value):
+    return None if isinstance(value, float) and not math.isfinite(value) else str(value)
+
+
+def plot(output_dir=".", mode="full") -> Path:
+    """Frequency of the first regime against s, the target and s*."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    r = results(output_dir, mode)
+    pts = [(x["scale"], x["frequency_hz"]) for x in r["ladder"] if x["frequency_hz"] is not None]
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    if pts:
+        ax.plot(*zip(*pts), "o-", label="Fig. 5 scene, first regime")
+    ax.axhline(TARGET_FREQUENCY, color="k", lw=0.8, ls="--", label="paper: 9.5 Hz")
+    conf = r.get("confirmation")
+    if conf and conf["frequency_hz"] is not None:
+        ax.plot([conf["scale"]], [conf["frequency_hz"]], "r*", ms=12, label=f"s* = {conf['scale']:g}")
+    ax.set_xlabel("temperature scale s of the Korpas fit")
+    ax.set_ylabel("frequency (Hz)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    out = Path(output_dir) / "calibration.png"
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
+# %%
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description="fit the law's temperature scale to the paper's Fig. 5")
+    parser.add_argument("--ci", action="store_true")
+    parser.add_argument("--jobs", type=int, default=1)
+    parser.add_argument("-o", "--output-dir", default="calibration_runs")
+    args = parser.parse_args()
+    mode = "ci" if args.ci else "full"
+    print(json.dumps(run(mode, args.output_dir, args.jobs), indent=1, default=_plain))
+    if mode == "full":
+        print(write_json(args.output_dir, mode))
+    print(plot(args.output_dir, mode))
