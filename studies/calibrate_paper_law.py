@@ -46,8 +46,8 @@
 # goes straight to the flutter. 9.5 Hz in a sustained first mode is beyond this one-parameter family
 # on this mesh; s* is the largest scale that keeps it (doc/calibration.md).
 #
-# **Cost (measured).** "full": 4-5 runs of 1 s on the default mesh (10.6k dofs), ~20-30 min each on
-# one core. "ci": two 0.03 s runs on a coarse mesh (~1 min): exercises the script, no cycles yet.
+# **Cost (measured).** "full": five runs of 1 s on the default mesh (10.6k dofs), 12-35 min each on one
+# core of the shared 2-core machine (the ~90 Hz flutter takes the small steps: 2.8 was the cheapest). "ci": two 0.03 s runs on a coarse mesh (~1 min): exercises the script, no cycles yet.
 # Run: `python studies/calibrate_paper_law.py [--ci] [--jobs 2] [-o DIR]`.
 
 # %%
