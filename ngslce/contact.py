@@ -65,6 +65,12 @@ def _point_segment_distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -
     return np.linalg.norm(points[:, None, :] - nearest, axis=2)
 
 
+#: within this many contact gaps of a wall or of itself, a failed solve says that contact is the
+#: likely cause (the CI gravity case's static solve stalled 0.35 mm from the wall, short of its
+#: 0.25 mm gap, after the squeezed water's mesh had stopped remeshing)
+APPROACH_FACTOR = 2.0
+
+
 class ClearanceCheck:
     """The clearances of a model's beam to the tank's walls and to itself (see the module doc).
 
@@ -132,6 +138,18 @@ class ClearanceCheck:
         stop = self.violation(when)
         if stop is not None:
             raise stop
+
+    def approach(self, factor: float = APPROACH_FACTOR) -> str:
+        """A note for a failure message when the beam is within ``factor`` contact gaps of a wall or of
+        itself (the water squeezed between them is then the likely cause), else ""."""
+        found = self.clearances(within=factor * self.gap)
+        close = [(gap, f"the tank's {wall}") for gap, wall, _ in [found.get("wall", (np.inf, "", 0.0))]]
+        close.append((found["self"][0], "itself"))
+        gap, what = min(close)
+        if not gap < factor * self.gap:
+            return ""
+        return (f"the beam is {gap:.4g} mm from {what}, within {factor:g}x the contact gap {self.gap:.4g} mm: "
+                "the water squeezed between them is the likely cause; contact is not modelled")
 
     def violation(self, when: str) -> ContactStop | None:
         """A :class:`ContactStop` if a clearance is below the contact gap, else None; ``when`` (e.g.

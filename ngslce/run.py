@@ -132,7 +132,7 @@ def run_scene(scene, output, progress: bool = True, restart_from=None, memory_ch
         The memory estimate exceeds the available memory.
     """
     ng.SetNumThreads(scene.solver.threads)  # before the task manager starts, which then keeps it
-    log.info("%s", hold_library_threads(scene.solver.threads))  # pardiso's MKL would take every core
+    log.debug("%s", hold_library_threads(scene.solver.threads))  # else every pool takes every core
     with ng.TaskManager(), StopRequests() as stop:
         return _run_scene(scene, Path(output), progress, restart_from, stop, memory_check)
 

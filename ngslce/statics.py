@@ -97,8 +97,9 @@ def solve_static(model, observer=None) -> StaticResult:
             log.info("load step to %.4f failed (%s); increment halved to %.2e", target, err, increment)
             if increment < 1e-4:
                 _apply_load(model, load)
-                raise NewtonFailure(f"Newton failed: the static solve stalled at load {load:.4f}", err.field_residuals,
-                                    err.stats) from err
+                near = ClearanceCheck(model).approach()
+                raise NewtonFailure(f"Newton failed: the static solve stalled at load {load:.4f}"
+                                    + (f"; {near}" if near else ""), err.field_residuals, err.stats) from err
             continue
         load = target
         result.load.append(load)

@@ -145,7 +145,7 @@ def _check_details(rec):
         assert "beam_elements_across = 7" in rec["warnings"]
     elif name == "H = 200 um":  # 3 elements across 200 um: 40 um at the faces, 5 um not resolved
         assert "light.penetration_depth = 5e-06 m is not resolved" in rec["warnings"]
-    elif name == "gravity, L = 15 mm":
+    elif name == "gravity, L = 15 mm":  # a contact stop, or a stall 0.35 mm from the wall that says so
         assert "contact is not modelled" in rec["message"] and "left wall" in rec["message"]
     if name not in ("d_r = 1 um", "H = 200 um"):
         assert rec["warnings"] == ""
