@@ -143,8 +143,9 @@ class ClearanceCheck:
         """A note for a failure message when the beam is within ``factor`` contact gaps of a wall or of
         itself (the water squeezed between them is then the likely cause), else ""."""
         found = self.clearances(within=factor * self.gap)
-        close = [(gap, f"the tank's {wall}") for gap, wall, _ in [found.get("wall", (np.inf, "", 0.0))]]
-        close.append((found["self"][0], "itself"))
+        close = [(found["self"][0], "itself")]
+        if "wall" in found:
+            close.append((found["wall"][0], f"the tank's {found['wall'][1]}"))
         gap, what = min(close)
         if not gap < factor * self.gap:
             return ""
