@@ -155,14 +155,12 @@ class CappedLaw:
 
 def make_stretch_law(law):
     """Build the law described by a :class:`ngslce.scene.StretchLaw` (temperatures in K)."""
-    if law.kind == "paper-calibrated":
-        korpas = KorpasFit(law.reference_temperature, law.linear_coefficient, law.transition_drop,
-                           law.transition_temperature, law.transition_width)
-        return CappedLaw(korpas, law.reference_temperature, PAPER_CALIBRATED_SCALE * law.temperature_scale,
-                         KORPAS_DATA_MAXIMUM, CAP_WIDTH)
-    if law.kind == "korpas-fit":
+    if law.kind in ("korpas-fit", "paper-calibrated"):
         built = KorpasFit(law.reference_temperature, law.linear_coefficient, law.transition_drop,
                           law.transition_temperature, law.transition_width)
+        if law.kind == "paper-calibrated":
+            return CappedLaw(built, law.reference_temperature, PAPER_CALIBRATED_SCALE * law.temperature_scale,
+                             KORPAS_DATA_MAXIMUM, CAP_WIDTH)
     elif law.kind == "table":
         built = TableLaw(law.temperatures, law.stretches, law.reference_temperature)
     elif law.kind == "linear":
