@@ -134,12 +134,19 @@ def _run_one(args) -> str:
     return str(path)
 
 
-def run(mode="full", output_dir=".", jobs: int = 1) -> list[Path]:
+def run(mode="full", output_dir=".", jobs: int = 1, only: list[str] | None = None) -> list[Path]:
     """Run every (case, level, tolerance) whose results file is missing or incomplete, the cheap runs
-    of both cases first."""
+    of both cases first; ``only``: just the runs of these names (:func:`run_name`, e.g.
+    ``"near-threshold_fine_tol0.001"``), in the order given."""
     _, runs, _, cases = _setup(mode)
     Path(output_dir).mkdir(parents=True, exist_ok=True)
     work = [(case, level, tol, mode, str(output_dir)) for level, tol in runs for case in cases]
+    if only:
+        names = {run_name(*w[:3]): w for w in work}
+        unknown = [n for n in only if n not in names]
+        if unknown:
+            raise SystemExit(f"--only: unknown run(s) {', '.join(unknown)}; the runs are {', '.join(names)}")
+        work = [names[n] for n in only]
     if jobs <= 1:
         return [Path(_run_one(w)) for w in work]
     with ProcessPoolExecutor(max_workers=jobs) as pool:
@@ -291,10 +298,12 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description="convergence of the self-oscillation verdict in dt and h")
     parser.add_argument("--ci", action="store_true", help="the tests' smallest runs (0.04 s)")
     parser.add_argument("--jobs", type=int, default=1, help="runs at once (one core each)")
+    parser.add_argument("--only", action="append", metavar="RUN",
+                        help="only this run (e.g. near-threshold_fine_tol0.001; repeatable)")
     parser.add_argument("-o", "--output-dir", default="convergence_runs")
     args = parser.parse_args()
     mode = "ci" if args.ci else "full"
-    run(mode, args.output_dir, args.jobs)
+    run(mode, args.output_dir, args.jobs, args.only)
     for r in table(args.output_dir, mode):
         print(r)
     if mode == "full":

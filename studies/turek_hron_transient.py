@@ -46,6 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from ngslce.benchmarks.turek_hron_transient import REFERENCE, Resolution, TransientRun, compare
+from ngslce.threads import hold_library_threads
 
 ROOT = Path(__file__).resolve().parents[1]
 JSON_PATH = ROOT / "doc" / "data" / "turek_hron_transient.json"
@@ -114,6 +115,7 @@ def run(quick=False, output_dir=".", benchmarks=("CSM3", "FSI3"), levels=None) -
 
     threads = ng.GetNumThreads()
     ng.SetNumThreads(1)  # the machine's second core is someone else's
+    hold_library_threads(1)  # and MKL's pool (pardiso) would take it and spin on it
     paths = []
     try:
         for benchmark in benchmarks:
@@ -142,6 +144,7 @@ def extend(path, end_time: float) -> Path:
     old, level = load(path)
     threads = ng.GetNumThreads()
     ng.SetNumThreads(1)
+    hold_library_threads(1)
     try:
         with ng.TaskManager():
             new = run_transient(old.benchmark, end_time, Resolution(**old.resolution), start=old.checkpoint)
