@@ -62,6 +62,9 @@ class TimeStepping:
     dt_max: float = parameter(5e-3, "s", "largest step", gt=0)
     adaptive: bool = parameter(True, "-", "adapt the step from a local error estimate")
     tolerance: float = parameter(1e-3, "-", "relative local error per step", gt=0, lt=1)
+    predictor: str = parameter("quadratic", "-", "Newton's first guess of a step: 'quadratic' "
+                               "extrapolates the last two rates (the error estimate's own predictor), "
+                               "'linear' takes U_n + dt dU/dt_n", choices=("quadratic", "linear"))
 
     def check(self, path, given):
         if not self.dt_min <= self.dt_initial <= self.dt_max:

@@ -128,6 +128,7 @@ class TransientSolver:
         self.dt_min = units.to_internal(ts.dt_min, "time")
         self.dt_max = units.to_internal(ts.dt_max, "time")
         self.tolerance, self.adaptive = ts.tolerance, ts.adaptive
+        self.quadratic_predictor = ts.predictor == "quadratic"
         self.controller = StepController()
         self.scales = {name: req.scale for name, req in model.product.requests.items()}
         self._dt_used_by_jacobian = None
@@ -247,9 +248,17 @@ class TransientSolver:
 
     # ------------------------------------------------------------------ one step
     def _predict(self, dt: float) -> None:
-        """Initial guess for U_{n+1}: U_n + dt dU/dt_n for dynamic fields, U_n for algebraic ones."""
+        """Initial guess for U_{n+1} of the dynamic fields: with ``time.predictor = "quadratic"`` (and a
+        step before) the error estimate's predictor, U_n + dt dU/dt_n + dt^2 / (2 dt_(n-1)) (dU/dt_n -
+        dU/dt_(n-1)), else U_n + dt dU/dt_n; U_n for the algebraic ones."""
         h, state = self.history, self.model.state
-        state.vec.data = h.state.vec + dt * h.rate.vec
+        if self.quadratic_predictor and h.last_dt is not None:
+            # the converged step lies within ~6 tol of this guess (the error test), while the linear
+            # guess is off by dt^2/2 d2U/dt2: Newton's first update is smaller, and so is the shadow's
+            state.vec.data = (h.state.vec + dt * h.rate.vec
+                              + (0.5 * dt * dt / h.last_dt) * (h.rate.vec - h.older_rate.vec))
+        else:
+            state.vec.data = h.state.vec + dt * h.rate.vec
         for name, order in self.view.orders.items():
             if order == 0:
                 rng = self.model.product.dof_range(name)

@@ -33,7 +33,7 @@ class Oscillator:
         self.k, self.c = omega**2, damping
         self.scene = SimpleNamespace(
             time=SimpleNamespace(rho_inf=rho_inf, dt_initial=dt * 1e-3, dt_min=1e-12, dt_max=1.0,
-                                 tolerance=1e-4, adaptive=adaptive),
+                                 tolerance=1e-4, adaptive=adaptive, predictor="quadratic"),
             solver=SimpleNamespace(newton_tolerance=1e-12, max_iterations=5, reuse_jacobian=True,
                                    newton_step_fraction=0.05, krylov_iterations=0))
 

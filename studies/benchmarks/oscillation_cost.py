@@ -50,11 +50,13 @@ from ngslce.transient import TransientSolver
 
 JSON_PATH = Path(__file__).resolve().parents[2] / "doc" / "data" / "oscillation_cost.json"
 
+#: configuration -> scene table -> fields changed from the shipped scene
 CONFIGS = {
     "shipped": {},
-    "before": {"krylov_iterations": 0, "compile": "plain"},
-    "plain-krylov": {"compile": "plain"},
-    "compiled-chord": {"krylov_iterations": 0},
+    "before": {"solver": {"krylov_iterations": 0, "compile": "plain"}},
+    "plain-krylov": {"solver": {"compile": "plain"}},
+    "compiled-chord": {"solver": {"krylov_iterations": 0}},
+    "linear-predictor": {"time": {"predictor": "linear"}},
 }
 
 
@@ -81,7 +83,9 @@ def floor_of(solver, repeat: int = 20) -> tuple[float, float]:
 def run(config: str, end: float, threads: int) -> dict:
     scene = load_scene(resources.files("ngslce") / "data" / "demo.toml")
     scene = scene.replace(analysis=dataclasses.replace(scene.analysis, end_time=end),
-                          solver=dataclasses.replace(scene.solver, threads=threads, **CONFIGS[config]))
+                          solver=dataclasses.replace(scene.solver, threads=threads))
+    scene = scene.replace(**{table: dataclasses.replace(getattr(scene, table), **fields)
+                             for table, fields in CONFIGS[config].items()})
     t_build = time.perf_counter()
     solver = TransientSolver(Model(scene))
     solver.initialize()
