@@ -292,6 +292,11 @@ class Scene:
         check_across_tables(new)
         return new
 
+    def with_stretch_law(self, **fields) -> "Scene":
+        """A copy with fields of ``solid.stretch_law`` replaced (e.g. ``kind="korpas-fit"``), checked again."""
+        law = dataclasses.replace(self.solid.stretch_law, **fields)
+        return self.replace(solid=dataclasses.replace(self.solid, stretch_law=law))
+
 
 def _optional_section(cls, table, path):
     if table is None:

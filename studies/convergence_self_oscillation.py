@@ -228,13 +228,23 @@ def converged(records: list[dict], case: str, mode="full") -> bool | None:
 
 def write_json(output_dir=".", mode="full", path=None) -> Path:
     """doc/data/convergence.json: the records (interrupted runs too, up to their checkpoints), each with
-    its case's ``converged`` (from completed runs only)."""
+    its case's ``converged`` (from completed runs only).
+
+    The runs cost hours and are made over several sessions, not all in one folder: a record already in
+    the file whose run has no results file in ``output_dir`` is kept as it is (it names its commit);
+    a run present here replaces its record.
+    """
+    path = Path(path) if path is not None else DOC_DATA / "convergence.json"
     records = table(output_dir, mode, unfinished=True)
+    fresh = {(r["case"], r["level"], r["tolerance"]) for r in records}
+    if path.exists():
+        kept = [r for r in json.loads(path.read_text()) if (r["case"], r["level"], r["tolerance"]) not in fresh]
+        order = {key: i for i, key in enumerate((c, lv, t) for c in _setup(mode)[3] for lv, t in _setup(mode)[1])}
+        records = sorted(records + kept, key=lambda r: order.get((r["case"], r["level"], r["tolerance"]), 1e9))
     _, _, _, cases = _setup(mode)
     verdicts = {case: converged(records, case, mode) for case in cases}
     for r in records:
         r["converged"] = verdicts[r["case"]]
-    path = Path(path) if path is not None else DOC_DATA / "convergence.json"
     path.parent.mkdir(parents=True, exist_ok=True)
     clean = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()}
              for r in records]

@@ -21,12 +21,19 @@
 # h_max 4 mm: 7.2k dofs, one thread) over the same 2 s; `quick="ci"` the coarsest mesh and 0.04 s, only
 # to exercise the script in the tests (tests/test_studies.py).
 #
-# **Result.** With the default lambda_par(T) law (Korpas fit, T_c = 105.1 C) this case is *static* in our
-# model: the beam bends to ~45 deg, sways at ~3 Hz with decaying amplitude and is never shadowed
-# (doc/results_paper.md; studies/fig5_sensitivity.py finds what it takes to self-oscillate).
+# **Result.** The scene ships the law calibrated to this very case (`kind = "paper-calibrated"`,
+# doc/calibration.md), so Fig. 5 is the fitted observation here, not a prediction: its calibration run
+# (this scene on the default mesh to 1 s, doc/data/calibration.json) makes six first-mode cycles at
+# 8.29 Hz (the paper: 9.5 Hz) before a ~90 Hz flutter at the light axis takes over (doc/convergence.md);
+# on the quick mesh (the demo's) seven first-mode cycles at 8.49 Hz in the first second. With the
+# measured Korpas fit (T_c = 105.1 C; `kind = "korpas-fit"`) the case is *static*: the beam bends to
+# ~45 deg, sways at ~3 Hz with decaying amplitude and is never shadowed (doc/results_paper.md;
+# studies/fig5_sensitivity.py finds what it takes that law to self-oscillate).
 #
-# **Cost (measured, 2 shared cores).** quick="ci": ~15 s; quick: 1-3 min (530 steps: dt reaches
-# dt_max = 5 ms once the motion is slow); full: 499 steps in 6.6 min (0.1-0.8 s per step).
+# **Cost (measured, 2 shared cores).** quick="ci": ~15 s. With the Korpas fit (static): quick 1-3 min
+# (530 steps: dt reaches dt_max = 5 ms once the motion is slow), full 499 steps in 6.6 min. With the
+# calibrated law the beam cycles: quick ~5 min per simulated second on a loaded machine; full ~30 min
+# per second (the calibration runs).
 # Run: `python studies/fig5_self_oscillation.py [--full | --ci]`.
 
 # %%

@@ -19,7 +19,9 @@
 # with one panel per case: the tip's height against the light axis and the absorbed power.
 #
 # **How.** `run(quick=True, cases=...)` simulates the cases one after the other (never in parallel: the
-# machine has 2 cores); every case is `studies/scenes/fig5.toml` with a few fields changed (`CASES`).
+# machine has 2 cores); every case is `studies/scenes/fig5.toml` with the Korpas law (`kind =
+# "korpas-fit"`: this study is about that law; the scene ships the paper-calibrated one) and a few fields
+# changed (`CASES`).
 # `table()` and `plot()` read only the results files (`ngslce.summary.summarize` for the motion).
 #
 # **Cost (measured, 2 shared cores).** Quick mesh (12 beam elements along, fluid h_max 4 mm: 7.2k dofs,
@@ -58,8 +60,8 @@ CASES = {
 
 # %%
 def variant(base, changes: dict, quick: bool = True, end_time: float | None = None):
-    """``base`` with the ``changes`` of a case; quick: the coarse mesh and one thread."""
-    s = base
+    """``base`` with the Korpas law and the ``changes`` of a case; quick: the coarse mesh and one thread."""
+    s = base.with_stretch_law(kind="korpas-fit", temperature_scale=1.0)
     for table, fields in changes.items():
         if table == "stretch_law":
             law = dataclasses.replace(s.solid.stretch_law, **fields)

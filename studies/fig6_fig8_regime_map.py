@@ -19,32 +19,32 @@
 # counted as static); a failed run crossed out. In full mode the table behind the map is written to
 # `doc/data/fig8_regime_map.csv`, from the results files.
 #
-# **The law and the intensity axis.** The paper's lambda_par(T) is unpublished. With our default, the
-# Korpas fit (doc/design.md §1), the onset lies at ~2-2.3x the paper's intensity (doc/results_paper.md:
-# at 3.5e5 W/m^2 the 6 mm beam makes some eight shadowing cycles at ~6.4 Hz before a fast small motion
-# takes over; at 5e5 six large cycles at 8.4 Hz), so the default intensities span 2.5e5-7e5 W/m^2, not
-# the paper's 16,000-20,000 mW/cm^2 (1.6e5-2e5 W/m^2). `LAW_SCALE` s (`--law-scale`) sets
-# `solid.stretch_law.temperature_scale` (the law at T_ref + s (T - T_ref)). The heat problem is linear and
-# T_0 = T_env = T_ref, so the scene with s at J_o moves exactly as the plain law at s J_o
-# (tests/test_materials.py): the map of one law is the map of every scaled law with its J_o axis divided
-# by s (the default intensities are divided by s; the CSV gives s J_o too). The paper's figures need a
-# law calibrated to the paper (issue 12 item 3, not yet done); the axes name the law used.
+# **The law and the intensity axis.** The paper's lambda_par(T) is unpublished. By default (`--law
+# paper-calibrated`, the scene's) the law is the one calibrated to the paper's own Fig. 5 (the Korpas
+# fit at 2.8 x the temperature rise, capped at the data's 120 C; doc/calibration.md), so the axis is the
+# paper's: 12,000-20,000 mW/cm^2. `--law korpas-fit` maps the measured law instead, whose onset lies at
+# ~2-2.3x the paper's intensity (doc/results_paper.md), over 2.5e5-7e5 W/m^2. `LAW_SCALE` s
+# (`--law-scale`) sets `solid.stretch_law.temperature_scale` (the law at T_ref + s (T - T_ref)). The heat
+# problem is linear and T_0 = T_env = T_ref, so the scene with s at J_o moves exactly as the same law at
+# s = 1 and s J_o (tests/test_materials.py): the map of one law is the map of every scaled law with its
+# J_o axis divided by s (the default intensities are divided by s; the CSV gives s J_o too). The axes
+# name the law used.
 #
 # **How.** `run(mode)` writes `fig6_fig8_sweep.toml` into the output folder (base: the Fig. 5 scene;
-# `[grid]`: lengths x intensities; `[set]`: the mode's mesh, end time, law scale) and runs it with
+# `[grid]`: lengths x intensities; `[set]`: the mode's mesh, end time, law and its scale) and runs it with
 # `ngslce.sweep.run_sweep` on a dask LocalCluster (one single-threaded worker per core; `--workers`,
 # `--scheduler`); run again, it skips finished cases. "ci" runs its cases in this process
 # (`ngslce.sweep.prepare`, `run_case`: what a worker does). `table()` reads only the results files
 # (`ngslce.sweep.summary_row`, `ngslce.summary.summarize`); the plots draw from it and from them.
 #
-# | mode | lengths | intensities (s = 1) | mesh | end time |
+# | mode | lengths | intensities (s = 1): paper-calibrated / Korpas fit | mesh | end time |
 # |---|---|---|---|---|
-# | full | 6, 8, 10, 15 mm | 8 from 2.5e5 to 7e5 W/m^2 | `FULL_MESH` (to be set, doc/convergence.md) | `FULL_END_TIME` (to be set), until decided |
-# | quick | 6, 8, 10, 15 mm | 2.5e5, 4e5, 6e5 W/m^2 | 12 along, fluid 4 mm (7.2k dofs at 6 mm) | 2 s |
-# | ci | 6, 8 mm | 2e4, 1e5 W/m^2 | 8 along, order 2, fluid 6 mm | 0.02 s |
+# | full | 6, 8, 10, 15 mm | 1.2e5-2e5 (6) / 2.5e5-7e5 W/m^2 (8) | `FULL_MESH` (to be set, doc/convergence.md) | `FULL_END_TIME` (to be set), until decided |
+# | quick | 6, 8, 10, 15 mm | 1.4e5, 1.8e5, 2e5 / 2.5e5, 4e5, 6e5 W/m^2 | 12 along, fluid 4 mm (7.2k dofs at 6 mm) | 2 s |
+# | ci | 6, 8 mm | 7e3, 3.5e4 / 2e4, 1e5 W/m^2 | 8 along, order 2, fluid 6 mm | 0.02 s |
 #
 # **Result.** Not yet run in full: its mesh level and length of run wait for the convergence study. One
-# quick case, L = 15 mm at 4e5 W/m^2: the beam swings so far that it reaches the tank's left wall at
+# quick case with the Korpas fit, L = 15 mm at 4e5 W/m^2: the beam swings so far that it reaches the tank's left wall at
 # 0.44 s (contact is not modelled: the run fails and the map says so), remeshing 6 times on the way.
 #
 # **Cost (measured, loaded 2-core machine, one thread per case).** ci: 4 cases of 3-6 s (~20 s in all).
@@ -52,7 +52,7 @@
 # ~40 ms of a large swing) and ~1.5 min compiling the forms; 6 mm cases (doc/results_paper.md) 1-13 min
 # per 2 s. So a long beam that swings widely costs ~1 h per 2 s on the quick mesh and more on the
 # default one; estimate for full (32 cases, default mesh): 10-20 h on 2 cores, quick (12 cases) 3-5 h.
-# Run: `python studies/fig6_fig8_regime_map.py [--ci | --full] [--law-scale S] [--intensities J ...]
+# Run: `python studies/fig6_fig8_regime_map.py [--ci | --full] [--law KIND] [--law-scale S] [--intensities J ...]
 # [--workers N] [-o DIR]`.
 
 # %%
@@ -70,9 +70,15 @@ SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
 SWEEP_NAME = "fig6_fig8_sweep.toml"
 LENGTHS = (6e-3, 8e-3, 10e-3, 15e-3)  # m: the paper's Figs. 6 and 8
-LAW_SCALE = 1.0  # solid.stretch_law.temperature_scale s (1: the Korpas fit as it is)
-# W/m^2, for s = 1: brackets our onset (~3.5e5-4.2e5 for the 6 mm beam), denser near it
+LAW = "paper-calibrated"  # solid.stretch_law.kind: the scene's, fitted to the paper's Fig. 5
+LAW_SCALE = 1.0  # solid.stretch_law.temperature_scale s (1: the law as it is)
+# W/m^2, for s = 1, per law and mode. Korpas fit: brackets its onset (~3.5e5-4.2e5 for the 6 mm beam),
+# denser near it. Paper-calibrated (the Korpas fit at 2.8 x the temperature rise, so the same motion at
+# J_o / 2.8): the onset near 1.25e5-1.5e5; the paper's quoted 18,000 and 19,000 mW/cm^2 included
 KORPAS_INTENSITIES = (2.5e5, 3.0e5, 3.5e5, 4.0e5, 4.5e5, 5.0e5, 6.0e5, 7.0e5)
+INTENSITIES = {"paper-calibrated": {"full": (1.2e5, 1.4e5, 1.6e5, 1.8e5, 1.9e5, 2.0e5),
+                                    "quick": (1.4e5, 1.8e5, 2.0e5), "ci": (7e3, 3.5e4)},
+               "korpas-fit": {"full": KORPAS_INTENSITIES, "quick": (2.5e5, 4.0e5, 6.0e5), "ci": (2e4, 1e5)}}
 # FULL_MESH, FULL_END_TIME: provisional, to be set from doc/convergence.md (the level and length of run
 # at which the verdict, frequency and mode of the Fig. 5 family have converged); {} is the default level
 FULL_MESH: dict = {}
@@ -80,21 +86,23 @@ FULL_END_TIME = 2.0  # s
 FULL_MAX_END_TIME = 6.0  # s: undecided runs go on to at most this (3x: the cost of a near-onset case)
 SNAPSHOT_INTERVAL = 2e-3  # s: >= 8 snapshots per period up to ~60 Hz, for the mode of a fast motion
 MODES = {
-    "full": {"lengths": LENGTHS, "intensities": KORPAS_INTENSITIES, "mesh": FULL_MESH,
+    "full": {"lengths": LENGTHS, "mesh": FULL_MESH,
              "end_time": FULL_END_TIME, "until_decided": True, "max_end_time": FULL_MAX_END_TIME},
-    "quick": {"lengths": LENGTHS, "intensities": (2.5e5, 4.0e5, 6.0e5),
+    "quick": {"lengths": LENGTHS,
               "mesh": {"beam_elements_along": 12, "fluid_h_max": 4e-3}, "end_time": 2.0},
-    # one case that stays at rest (2e4) and one that moves but has not cycled (1e5) in 0.02 s; solid
-    # order 2, no C++ compilation and a loose tolerance halve the cost of a case (~5 s)
-    "ci": {"lengths": (6e-3, 8e-3), "intensities": (2e4, 1e5), "end_time": 0.02,
+    # one case that stays at rest (Korpas 2e4) and one that moves but has not cycled (1e5) in 0.02 s;
+    # solid order 2, no C++ compilation and a loose tolerance halve the cost of a case (~5 s)
+    "ci": {"lengths": (6e-3, 8e-3), "end_time": 0.02,
            "mesh": {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3, "solid_order": 2},
            "extra": {"solver.compile": "plain", "time.tolerance": 1e-2}},
 }
-LAW_NAMES = {"korpas-fit": "Korpas fit", "table": "table law", "linear": "linear law"}
+LAW_NAMES = {"korpas-fit": "Korpas fit", "paper-calibrated": "paper-calibrated", "table": "table law",
+             "linear": "linear law"}
 
 
 # %%
-def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, intensities=None, lengths=None) -> dict:
+def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, intensities=None, lengths=None,
+                   law: str = LAW) -> dict:
     """The sweep file of a mode as a dict: the base scene, the [grid] and the [set] fields.
 
     Parameters
@@ -103,20 +111,28 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, intensitie
     law_scale : float
         Temperature scale s of the stretch law (1).
     intensities : sequence of float, optional
-        Peak intensities J_o (W/m^2); default the mode's, for s = 1, divided by ``law_scale``.
+        Peak intensities J_o (W/m^2); default the law's and mode's, for s = 1, divided by ``law_scale``.
     lengths : sequence of float, optional
         Beam lengths (m); default the mode's.
+    law : {"paper-calibrated", "korpas-fit"}
+        ``solid.stretch_law.kind``.
     """
     m = MODES[mode]
     fixed = {f"mesh.{k}": v for k, v in m["mesh"].items()}
-    fixed.update({"analysis.end_time": m["end_time"], "solid.stretch_law.temperature_scale": float(law_scale),
+    fixed.update({"analysis.end_time": m["end_time"], "solid.stretch_law.kind": law,
+                  "solid.stretch_law.temperature_scale": float(law_scale),
                   "output.snapshot_interval": SNAPSHOT_INTERVAL, "output.png": False,
                   "output.fields_every": 0, **m.get("extra", {})})  # the plots need outlines only
     if m.get("until_decided"):
         fixed.update({"analysis.until_decided": True, "analysis.max_end_time": m["max_end_time"]})
-    js = [float(j) for j in intensities] if intensities else [j / law_scale for j in m["intensities"]]
+    if law not in INTENSITIES:
+        from ngslce.sweepspec import SweepError
+
+        raise SweepError(f"--law: must be one of {', '.join(INTENSITIES)}, got {law!r}")
+    js = [float(j) for j in intensities] if intensities else [j / law_scale for j in INTENSITIES[law][mode]]
     return {"base": str(SCENE), "name": f"fig6_{mode}",
-            "description": f"paper Figs. 6 and 8a ({mode}): lengths x peak intensities, law scale {law_scale:g}",
+            "description": f"paper Figs. 6 and 8a ({mode}): lengths x peak intensities, law {law}, "
+                           f"scale {law_scale:g}",
             "grid": {"geometry.beam_length": [float(v) for v in (lengths or m["lengths"])],
                      "light.peak_intensity": js}, "set": fixed}
 
@@ -396,6 +412,7 @@ def main(argv=None) -> int:
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--full", action="store_true", help="the paper's grid (writes doc/data/fig8_regime_map.csv)")
     group.add_argument("--ci", action="store_true", help="the tests' smallest run (4 cases of 0.02 s)")
+    parser.add_argument("--law", default=LAW, choices=sorted(INTENSITIES), help="solid.stretch_law.kind")
     parser.add_argument("--law-scale", type=float, default=LAW_SCALE, help="stretch law temperature_scale s")
     parser.add_argument("--intensities", type=float, nargs="+", help="peak intensities J_o (W/m^2)")
     parser.add_argument("--lengths", type=float, nargs="+", help="beam lengths (m)")
@@ -407,7 +424,8 @@ def main(argv=None) -> int:
     mode = "full" if args.full else ("ci" if args.ci else "quick")
     from ngslce.sweepspec import SweepError
 
-    options = {"law_scale": args.law_scale, "intensities": args.intensities, "lengths": args.lengths}
+    options = {"law_scale": args.law_scale, "intensities": args.intensities, "lengths": args.lengths,
+               "law": args.law}
     try:
         if not args.law_scale > 0:
             raise SweepError(f"--law-scale: must be > 0, got {args.law_scale!r}")

@@ -27,10 +27,12 @@
 # `quick=True` a coarser mesh (16 beam elements along, fluid h_max 4 mm, one thread) over the 2 s;
 # `quick="ci"` the coarsest mesh and 0.04 s, only to exercise the script in the tests (tests/test_studies.py).
 #
-# **Result.** Not complex in our model with the default lambda_par(T) law: the beam bends slowly, is
-# never shadowed and sways without settling by 2 s (doc/results_paper.md).
+# **Result.** The scene ships the law calibrated to the paper's Fig. 5 (`kind = "paper-calibrated"`,
+# doc/calibration.md), so this case is a prediction; it has not been run with that law yet. With the
+# measured Korpas fit (`kind = "korpas-fit"`) it is not complex: the beam bends slowly, is never
+# shadowed and sways without settling by 2 s (doc/results_paper.md).
 #
-# **Cost (measured, 2 shared cores).** quick="ci": ~25 s; quick: 603 steps in 2 min (min det of the
+# **Cost (measured, 2 shared cores; Korpas fit).** quick="ci": ~25 s; quick: 603 steps in 2 min (min det of the
 # fluid mesh 0.18 at the largest bend); full: ~3x that. A run that fails part-way keeps its results
 # file (status "failed") and the plot shows what was reached.
 # Run: `python studies/fig7_complex_oscillation.py [--full | --ci]`.

@@ -17,13 +17,15 @@
 # (converged, no bracket, undecided) and every run's verdict, drawn as a plot and, in full mode, written
 # to `doc/data/fig9_thresholds.csv` from the search's results.
 #
-# **The law and the intensity axis.** As in Figs. 6 and 8 (`studies/fig6_fig8_regime_map.py`): our
-# default law (Korpas fit) sets in at ~2-2.3x the paper's intensity, so the default bracket is
-# 1.5e5-7e5 W/m^2 for s = 1. `LAW_SCALE` s (`--law-scale`) sets `solid.stretch_law.temperature_scale`;
-# a scene with s at J_o moves exactly as the plain law at s J_o (linear heat problem, T_0 = T_env = T_ref;
-# tests/test_materials.py), so a threshold found with s is the plain law's divided by s: the default
-# bracket is divided by s and the CSV gives both. The paper's Fig. 9 needs a law calibrated to the paper
-# (issue 12 item 3, not yet done); the axes name the law used.
+# **The law and the intensity axis.** As in Figs. 6 and 8 (`studies/fig6_fig8_regime_map.py`): by
+# default the law calibrated to the paper's Fig. 5 (`--law paper-calibrated`, the scene's;
+# doc/calibration.md), bracket 5e4-2.5e5 W/m^2; `--law korpas-fit` the measured law, which sets in at
+# ~2-2.3x the paper's intensity, bracket 1.5e5-7e5 W/m^2 (the same brackets: the calibrated law at J_o
+# moves as the Korpas fit, capped at 120 C, at 2.8 J_o). `LAW_SCALE` s (`--law-scale`) sets
+# `solid.stretch_law.temperature_scale`; a scene with s at J_o moves exactly as the same law at s = 1 and
+# s J_o (linear heat problem, T_0 = T_env = T_ref; tests/test_materials.py), so a threshold found with s
+# is the unscaled law's divided by s: the default bracket is divided by s and the CSV gives both. The
+# axes name the law used.
 #
 # **How.** `run(mode)` writes `fig9_sweep.toml` into the output folder (base: the Fig. 5 scene; `[grid]`:
 # lengths x `gravity.enabled` false/true; `[set]`: the mode's mesh and end time, the law scale;
@@ -35,9 +37,9 @@
 #
 # | mode | lengths | bracket (s = 1) | rel. width | mesh | end time |
 # |---|---|---|---|---|---|
-# | full | 6, 8, 10, 15 mm | 1.5e5-7e5 W/m^2 | 3 % | `FULL_MESH` (to be set, doc/convergence.md) | `FULL_END_TIME` (to be set), until decided |
-# | quick | 6, 8, 10, 15 mm | 1.5e5-7e5 W/m^2 | 10 % | 12 along, fluid 4 mm | 2 s |
-# | ci | 6, 8 mm | 2e4-1e5 W/m^2 | 10 % | 8 along, order 2, fluid 6 mm | 0.02 s |
+# | full | 6, 8, 10, 15 mm | 5e4-2.5e5 / Korpas 1.5e5-7e5 W/m^2 | 3 % | `FULL_MESH` (to be set, doc/convergence.md) | `FULL_END_TIME` (to be set), until decided |
+# | quick | 6, 8, 10, 15 mm | 5e4-2.5e5 / Korpas 1.5e5-7e5 W/m^2 | 10 % | 12 along, fluid 4 mm | 2 s |
+# | ci | 6, 8 mm | 7e3-3.5e4 / Korpas 2e4-1e5 W/m^2 | 10 % | 8 along, order 2, fluid 6 mm | 0.02 s |
 #
 # In "ci" the runs are too short to cycle: the low end is static, the high end undecided, and the
 # search stops there ("undecided"): the mode exercises the script, not the physics.
@@ -51,7 +53,7 @@
 # `studies/fig6_fig8_regime_map.py`), so ~15-30 h on 2 cores; quick (10 %: ~4 midpoints): ~48 runs,
 # ~5-10 h. Long beams at high intensity may reach the tank's wall: a failed run, which the search takes
 # as undecided (the row ends there with its bracket) and the table's evaluations list as "failed".
-# Run: `python studies/fig9_gravity_threshold.py [--ci | --full] [--law-scale S] [--bracket LOW HIGH]
+# Run: `python studies/fig9_gravity_threshold.py [--ci | --full] [--law KIND] [--law-scale S] [--bracket LOW HIGH]
 # [--workers N] [-o DIR]`.
 
 # %%
@@ -69,10 +71,15 @@ SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
 SWEEP_NAME = "fig9_sweep.toml"
 LENGTHS = (6e-3, 8e-3, 10e-3, 15e-3)  # m: the paper's Fig. 9
-LAW_SCALE = 1.0  # solid.stretch_law.temperature_scale s (1: the Korpas fit as it is)
+LAW = "paper-calibrated"  # solid.stretch_law.kind: the scene's, fitted to the paper's Fig. 5
+LAW_SCALE = 1.0  # solid.stretch_law.temperature_scale s (1: the law as it is)
 # W/m^2, for s = 1: the 6 mm beam rests at 1.8e5 and cycles at 5e5 (doc/results_paper.md); gravity
 # lowers the threshold, so the low end sits below the paper's whole range, the high end well above 5e5
 KORPAS_BRACKET = (1.5e5, 7.0e5)
+#: per law (for s = 1): the calibrated law at J_o moves as the (capped) Korpas fit at 2.8 J_o
+BRACKETS = {"paper-calibrated": (5.0e4, 2.5e5), "korpas-fit": KORPAS_BRACKET}
+#: the same for the ci mode's 0.02 s runs: static at the low end, moving without a cycle at the high one
+CI_BRACKETS = {"paper-calibrated": (7e3, 3.5e4), "korpas-fit": (2e4, 1e5)}
 # FULL_MESH, FULL_END_TIME: provisional, to be set from doc/convergence.md (the level and length of run
 # at which the verdict of the Fig. 5 family has converged); {} is the default level
 FULL_MESH: dict = {}
@@ -80,21 +87,23 @@ FULL_END_TIME = 2.0  # s
 FULL_MAX_END_TIME = 6.0  # s: undecided runs go on to at most this; an undecided verdict ends a search
 SNAPSHOT_INTERVAL = 5e-3  # s: the verdict needs the tip only; snapshots for a look at the shape
 MODES = {
-    "full": {"lengths": LENGTHS, "bracket": KORPAS_BRACKET, "rel_tol": 0.03, "mesh": FULL_MESH,
+    "full": {"lengths": LENGTHS, "rel_tol": 0.03, "mesh": FULL_MESH,
              "end_time": FULL_END_TIME, "until_decided": True, "max_end_time": FULL_MAX_END_TIME},
-    "quick": {"lengths": LENGTHS, "bracket": KORPAS_BRACKET, "rel_tol": 0.1,
+    "quick": {"lengths": LENGTHS, "rel_tol": 0.1,
               "mesh": {"beam_elements_along": 12, "fluid_h_max": 4e-3}, "end_time": 2.0},
-    # static at 2e4 and moving without a cycle at 1e5 within 0.02 s; a cheap mesh (~5 s per run)
-    "ci": {"lengths": (6e-3, 8e-3), "bracket": (2e4, 1e5), "rel_tol": 0.1, "end_time": 0.02, "workers": 1,
+    # static at the low end and moving without a cycle at the high one within 0.02 s (CI_BRACKETS); ~5 s per run
+    "ci": {"lengths": (6e-3, 8e-3), "rel_tol": 0.1, "end_time": 0.02, "workers": 1,
            "mesh": {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3, "solid_order": 2},
            "extra": {"solver.compile": "plain", "time.tolerance": 1e-2}},
 }
-LAW_NAMES = {"korpas-fit": "Korpas fit", "table": "table law", "linear": "linear law"}
+LAW_NAMES = {"korpas-fit": "Korpas fit", "paper-calibrated": "paper-calibrated", "table": "table law",
+             "linear": "linear law"}
 MARKERS = {"static": ("o", "none"), "oscillating": ("o", None), "complex": ("D", None), "undecided": ("x", None)}
 
 
 # %%
-def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=None, lengths=None) -> dict:
+def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=None, lengths=None,
+                   law: str = LAW) -> dict:
     """The threshold search of a mode as a sweep dict (base, [grid], [set], [threshold]).
 
     Parameters
@@ -110,14 +119,20 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=No
     """
     m = MODES[mode]
     fixed = {f"mesh.{k}": v for k, v in m["mesh"].items()}
-    fixed.update({"analysis.end_time": m["end_time"], "solid.stretch_law.temperature_scale": float(law_scale),
+    fixed.update({"analysis.end_time": m["end_time"], "solid.stretch_law.kind": law,
+                  "solid.stretch_law.temperature_scale": float(law_scale),
                   "output.snapshot_interval": SNAPSHOT_INTERVAL, "output.png": False,
                   "output.fields_every": 0, **m.get("extra", {})})
     if m.get("until_decided"):
         fixed.update({"analysis.until_decided": True, "analysis.max_end_time": m["max_end_time"]})
-    low, high = bracket if bracket else (j / law_scale for j in m["bracket"])
+    if law not in BRACKETS:
+        from ngslce.sweepspec import SweepError
+
+        raise SweepError(f"--law: must be one of {', '.join(BRACKETS)}, got {law!r}")
+    low, high = bracket if bracket else (j / law_scale for j in (CI_BRACKETS if mode == "ci" else BRACKETS)[law])
     return {"base": str(SCENE), "name": f"fig9_{mode}",
-            "description": f"paper Fig. 9 ({mode}): threshold intensity per length, gravity off/on, s = {law_scale:g}",
+            "description": f"paper Fig. 9 ({mode}): threshold intensity per length, gravity off/on, law {law}, "
+                           f"s = {law_scale:g}",
             "grid": {"geometry.beam_length": [float(v) for v in (lengths or m["lengths"])],
                      "gravity.enabled": [False, True]},
             "set": fixed,
@@ -262,6 +277,7 @@ def main(argv=None) -> int:
     group = parser.add_mutually_exclusive_group()
     group.add_argument("--full", action="store_true", help="the paper's lengths (writes doc/data/fig9_thresholds.csv)")
     group.add_argument("--ci", action="store_true", help="the tests' smallest search (runs of 0.02 s)")
+    parser.add_argument("--law", default=LAW, choices=sorted(BRACKETS), help="solid.stretch_law.kind")
     parser.add_argument("--law-scale", type=float, default=LAW_SCALE, help="stretch law temperature_scale s")
     parser.add_argument("--bracket", type=float, nargs=2, metavar=("LOW", "HIGH"), help="J_o bracket (W/m^2)")
     parser.add_argument("--lengths", type=float, nargs="+", help="beam lengths (m)")
@@ -273,7 +289,7 @@ def main(argv=None) -> int:
     mode = "full" if args.full else ("ci" if args.ci else "quick")
     from ngslce.sweepspec import SweepError
 
-    options = {"law_scale": args.law_scale, "bracket": args.bracket, "lengths": args.lengths}
+    options = {"law_scale": args.law_scale, "bracket": args.bracket, "lengths": args.lengths, "law": args.law}
     try:
         if not args.law_scale > 0:
             raise SweepError(f"--law-scale: must be > 0, got {args.law_scale!r}")

@@ -19,7 +19,7 @@
 # other outcome (a traceback, NaN, an unreadable file) is a **FAILS**.
 #
 # **How.** Every case is a name, what it stresses, and overrides on the demo scene (the coarse Fig. 5
-# scene, ngslce/data/demo.toml), with a CI variant (coarse mesh, a few hundredths of a second: seconds
+# scene, ngslce/data/demo.toml, with the Korpas law at 35,000 mW/cm^2: `KORPAS_DEMO`), with a CI variant (coarse mesh, a few hundredths of a second: seconds
 # of wall each) and a full one (the demo's or the default mesh, tenths of a second to 2 s). `run_case()`
 # runs one through `ngslce.run.run_scene`, catching the documented stops; `judge()` reads only the
 # results file and gives the verdict; `write()` merges the records into doc/data/hard_cases.json and
@@ -57,6 +57,9 @@ MARKERS = ("<!-- hard-cases:begin -->", "<!-- hard-cases:end -->")
 CI_MESH = {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3}
 #: what every run shares: one thread (the machine is shared), no plots, no field records
 COMMON = {"solver": {"threads": 1}, "output": {"png": False, "fields_every": 0}}
+#: the demo as the cases were designed and measured on: the measured Korpas law at 35,000 mW/cm^2, where
+#: it self-oscillates (the shipped demo runs the paper-calibrated law at the paper's 18,000)
+KORPAS_DEMO = {"solid": {"stretch_law": {"kind": "korpas-fit"}}, "light": {"peak_intensity": 3.5e5}}
 #: a tip faster than a tenth of the beam's shear-wave speed sqrt(E / (3 rho_s)) (34.5 m/s for Table 1)
 #: is beyond anything the model's inertia and drive can produce: the paper's tips move at ~0.2 m/s
 SPEED_LIMIT = 0.1
@@ -186,7 +189,7 @@ def scene_for(case: Case, variant: str):
     """The case's scene (variant "ci" or "full")."""
     from ngslce.scene import scene_from_dict
 
-    data = _merge(_merge(tomllib.loads(BASE.read_text()), COMMON), case.overrides)
+    data = _merge(_merge(_merge(tomllib.loads(BASE.read_text()), KORPAS_DEMO), COMMON), case.overrides)
     if variant == "ci":
         data = _merge(data, {"mesh": CI_MESH})
     data = _merge(data, case.ci if variant == "ci" else case.full)

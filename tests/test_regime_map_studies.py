@@ -26,14 +26,14 @@ def test_regime_map_ci_mode(tmp_path):
     with open(tmp_path / "fig8_regime_map.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     cases = {(float(r["beam_length_m"]), float(r["peak_intensity_w_m2"])) for r in rows}
-    assert len(rows) == 4 and cases == {(6e-3, 2e4), (6e-3, 1e5), (8e-3, 2e4), (8e-3, 1e5)}
+    assert len(rows) == 4 and cases == {(6e-3, 7e3), (6e-3, 3.5e4), (8e-3, 7e3), (8e-3, 3.5e4)}
     for r in rows:
         assert r["status"] == "completed" and r["verdict"] in VERDICTS
-        assert r["law"] == "Korpas fit" and float(r["temperature_scale"]) == 1.0
+        assert r["law"] == "paper-calibrated" and float(r["temperature_scale"]) == 1.0
         assert float(r["end_time_s"]) == pytest.approx(0.02)
         assert (tmp_path / r["results"]).exists()
     verdict = {(float(r["beam_length_m"]), float(r["peak_intensity_w_m2"])): r["verdict"] for r in rows}
-    assert verdict[(6e-3, 2e4)] == "static" and verdict[(6e-3, 1e5)] == "undecided"
+    assert verdict[(6e-3, 7e3)] == "static" and verdict[(6e-3, 3.5e4)] == "undecided"
     # the case scenes are the Fig. 5 scene with the grid's values and the mode's mesh
     from ngslce.io import read_results
 
@@ -85,7 +85,7 @@ def test_gravity_threshold_ci_mode(tmp_path):
         (6e-3, "False"), (6e-3, "True"), (8e-3, "False"), (8e-3, "True")]
     for r in rows:
         low, high = float(r["bracket_low_w_m2"]), float(r["bracket_high_w_m2"])
-        assert low < high and (low, high) == (2e4, 1e5)
+        assert low < high and (low, high) == (7e3, 3.5e4)
         assert r["status"] in {"converged", "no bracket", "undecided"}
         runs = [item.split(": ") for item in r["evaluations"].split("; ")]
         assert int(r["runs"]) == len(runs) >= 1
@@ -107,6 +107,11 @@ def test_a_bad_option_is_one_line_without_traceback(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "threshold.low" in err[0]
     assert load("fig6_fig8_regime_map").main(["--ci", "--law-scale", "-1", "-o", str(tmp_path)]) == 2
+    from ngslce.sweepspec import SweepError
+
+    for name in ("fig6_fig8_regime_map", "fig9_gravity_threshold"):
+        with pytest.raises(SweepError, match="--law"):
+            load(name).sweep_settings("quick", law="table")
 
 
 def test_the_quick_and_full_searches_are_valid_sweeps(tmp_path):
@@ -115,14 +120,21 @@ def test_the_quick_and_full_searches_are_valid_sweeps(tmp_path):
     from ngslce.threshold import threshold_settings
 
     regime, threshold = load("fig6_fig8_regime_map"), load("fig9_gravity_threshold")
-    for mode, n_cases in (("full", 4 * 8), ("quick", 4 * 3)):
-        _, cases = load_sweep(regime.write_sweep(mode, tmp_path / mode))
+    for law, mode, n_cases in (("paper-calibrated", "full", 4 * 6), ("paper-calibrated", "quick", 4 * 3),
+                               ("korpas-fit", "full", 4 * 8), ("korpas-fit", "quick", 4 * 3)):
+        folder = tmp_path / law / mode
+        _, cases = load_sweep(regime.write_sweep(mode, folder, law=law))
         assert len(cases) == n_cases and {c.scene.solver.threads for c in cases} == {1}
-        path = threshold.write_sweep(mode, tmp_path / mode, law_scale=2.0)
+        assert {c.scene.solid.stretch_law.kind for c in cases} == {law}
+        path = threshold.write_sweep(mode, folder, law_scale=2.0, law=law)
         _, rows = load_sweep(path)
         assert len(rows) == 4 * 2 and sum(c.scene.gravity is not None for c in rows) == 4
+        assert {c.scene.solid.stretch_law.kind for c in rows} == {law}
         t = threshold_settings(read_sweep_file(path), str(path))
-        assert (t["low"], t["high"]) == (threshold.KORPAS_BRACKET[0] / 2, threshold.KORPAS_BRACKET[1] / 2)
+        assert (t["low"], t["high"]) == (threshold.BRACKETS[law][0] / 2, threshold.BRACKETS[law][1] / 2)
         assert {c.scene.solid.stretch_law.temperature_scale for c in rows} == {2.0}
+    # the paper's quoted intensities (Figs. 5 and 7: 18,000 and 19,000 mW/cm^2) are cells of its map
+    grid = regime.sweep_settings("full")["grid"]["light.peak_intensity"]
+    assert 1.8e5 in grid and 1.9e5 in grid
     full = load_sweep(regime.write_sweep("full", tmp_path / "f"))[1][0].scene
     assert full.analysis.until_decided and full.analysis.end_time == regime.FULL_END_TIME

@@ -121,6 +121,16 @@ def test_convergence_chatter_and_accuracy_cost_studies_ci_mode(tmp_path):
     saved = json.loads(written.read_text())
     assert {"case", "level", "dofs", "tolerance", "steps", "wall_s", "verdict", "frequency_hz", "amplitude_mm",
             "mode", "converged"} <= set(saved[0])
+    # written again from a folder that lacks a run (runs are made over several sessions): its record
+    # stays as it was, the others are rewritten from their files, in the study's order
+    moved = tmp_path / "conv" / "near-threshold_coarse_tol0.001.h5"
+    moved.rename(tmp_path / "elsewhere.h5")
+    saved[0]["wall_s"] = -1.0  # a marker: only the kept record can carry it
+    (tmp_path / "convergence.json").write_text(json.dumps(saved))
+    again = json.loads(conv.write_json(tmp_path / "conv", "ci", path=tmp_path / "convergence.json").read_text())
+    assert [(r["level"], r["tolerance"]) for r in again] == [("coarse", 1e-3), ("coarse", 5e-4), ("quick", 5e-4)]
+    assert again[0]["wall_s"] == -1.0 and all(r["wall_s"] > 0 for r in again[1:])
+    (tmp_path / "elsewhere.h5").rename(moved)
     chatter = load("chatter_probes")
     chatter.run(tmp_path / "conv" / "near-threshold_quick_tol0.0005.h5", "ci", tmp_path / "probes")
     probe = chatter.table(tmp_path / "probes", "ci")

@@ -46,7 +46,7 @@ def level_scene(name: str, end_time: float, threads: int):
     """The Fig. 5 scene at 42,000 mW/cm^2 at resolution level ``name``."""
     from ngslce.scene import load_scene
 
-    base = load_scene(SCENE)
+    base = load_scene(SCENE).with_stretch_law(kind="korpas-fit")  # the law this benchmark was measured with
     level = LEVELS[name]
     return base.replace(
         mesh=dataclasses.replace(base.mesh, **level["mesh"]),

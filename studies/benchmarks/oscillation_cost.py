@@ -1,7 +1,7 @@
 """Cost of a self-oscillating run: steps, rejections, factorisations and the step against its floor.
 
-What it shows: the demo scene of the Fig. 5 family (6 mm beam in water, quick mesh, 35,000 mW/cm^2),
-which shadows itself every cycle, integrated for ``--end`` seconds with each solver configuration named
+What it shows: the demo scene of the Fig. 5 family (6 mm beam in water, quick mesh) with the Korpas law
+at 35,000 mW/cm^2, which shadows itself every cycle, integrated for ``--end`` seconds with each solver configuration named
 in ``--configs`` (default: the shipped one, and the one before GMRES reuse and compiled integrands:
 ``krylov_iterations = 0``, ``compile = "plain"``), one after the other in this process. For each it prints
 steps, rejected steps, factorisations, GMRES iterations, wall time, the split of the wall time
@@ -50,6 +50,8 @@ from ngslce.transient import TransientSolver
 
 JSON_PATH = Path(__file__).resolve().parents[2] / "doc" / "data" / "oscillation_cost.json"
 
+#: peak intensity (W/m^2) of the benchmark's demo scene under the Korpas law
+KORPAS_INTENSITY = 3.5e5
 #: configuration -> scene table -> fields changed from the shipped scene
 CONFIGS = {
     "shipped": {},
@@ -81,7 +83,9 @@ def floor_of(solver, repeat: int = 20) -> tuple[float, float]:
 
 
 def run(config: str, end: float, threads: int) -> dict:
-    scene = load_scene(resources.files("ngslce") / "data" / "demo.toml")
+    # the demo as the issue's targets were set on: the Korpas law at 35,000 mW/cm^2 (it self-oscillates)
+    scene = load_scene(resources.files("ngslce") / "data" / "demo.toml").with_stretch_law(kind="korpas-fit")
+    scene = scene.replace(light=dataclasses.replace(scene.light, peak_intensity=KORPAS_INTENSITY))
     scene = scene.replace(analysis=dataclasses.replace(scene.analysis, end_time=end),
                           solver=dataclasses.replace(scene.solver, threads=threads))
     scene = scene.replace(**{table: dataclasses.replace(getattr(scene, table), **fields)
