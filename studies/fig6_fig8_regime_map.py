@@ -17,7 +17,8 @@
 # regime; static cells grey; a "complex" cell split in two triangles with both frequencies; an
 # "undecided" cell hatched and labelled so, with the simulated time its verdict still asks for (never
 # counted as static); a failed run crossed out. In full mode the table behind the map is written to
-# `doc/data/fig8_regime_map.csv`, from the results files.
+# `doc/data/fig8_regime_map.csv`, and its short form (law, length_m, intensity_w_m2, gravity, verdict,
+# frequency_hz, amplitude_mm, mode) to `doc/data/regime_map.csv`, from the results files.
 #
 # **The law and the intensity axis.** The paper's lambda_par(T) is unpublished. By default (`--law
 # paper-calibrated`, the scene's) the law is the one calibrated to the paper's own Fig. 5 (the Korpas
@@ -232,6 +233,26 @@ def write_csv(rows: list[dict], path) -> Path:
     return path
 
 
+#: the columns of doc/data/regime_map.csv (one row per case, any study of the maps), from the table's
+REGIME_MAP_COLUMNS = {"law": "law", "length_m": "beam_length_m", "intensity_w_m2": "peak_intensity_w_m2",
+                      "gravity": None, "verdict": "verdict", "frequency_hz": "frequency_hz",
+                      "amplitude_mm": "amplitude_mm", "mode": "mode"}
+
+
+def regime_map_rows(rows: list[dict], gravity: bool = False) -> list[dict]:
+    """The table in the columns of doc/data/regime_map.csv (a run that did not complete: its status as
+    the verdict, no numbers)."""
+    out = []
+    for r in rows:
+        done = r["status"] == "completed"
+        out.append({k: (gravity if src is None else
+                        r.get(src, "") if done or k in ("law", "length_m", "intensity_w_m2") else "")
+                    for k, src in REGIME_MAP_COLUMNS.items()})
+        if not done:
+            out[-1]["verdict"] = r["status"]
+    return out
+
+
 def cell(row: dict) -> tuple[str, str]:
     """What the regime map shows for a case: (kind, text); kind is the verdict or "failed", "not run"."""
     if row["status"] == "not run":
@@ -437,8 +458,9 @@ def main(argv=None) -> int:
         print(f"fig6_fig8_regime_map: {err}", file=sys.stderr)
         return 2
     rows = table(sweep, args.output_dir)
-    csv_path = write_csv(rows, (DOC_DATA if mode == "full" else Path(args.output_dir)) / "fig8_regime_map.csv")
-    print(csv_path)
+    folder = DOC_DATA if mode == "full" else Path(args.output_dir)
+    print(write_csv(rows, folder / "fig8_regime_map.csv"))
+    print(write_csv(regime_map_rows(rows), folder / "regime_map.csv"))
     for png in [*plot_fig6(rows, args.output_dir), plot_fig8(rows, args.output_dir)]:
         print(png)
     return 0

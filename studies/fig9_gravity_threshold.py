@@ -15,7 +15,8 @@
 # along -y). The paper finds gravity lowers the threshold, the more so the longer the beam. Per (L,
 # gravity): the threshold (the middle of the final bracket), the bracket, the search's status
 # (converged, no bracket, undecided) and every run's verdict, drawn as a plot and, in full mode, written
-# to `doc/data/fig9_thresholds.csv` from the search's results.
+# to `doc/data/fig9_thresholds.csv` (and its short form, law, length_m, gravity, threshold_w_m2,
+# bracket_low, bracket_high, to `doc/data/thresholds.csv`) from the search's results.
 #
 # **The law and the intensity axis.** As in Figs. 6 and 8 (`studies/fig6_fig8_regime_map.py`): by
 # default the law calibrated to the paper's Fig. 5 (`--law paper-calibrated`, the scene's;
@@ -217,6 +218,14 @@ def table(sweep_path, output_dir=None) -> list[dict]:
     return rows
 
 
+def threshold_rows(rows: list[dict]) -> list[dict]:
+    """The table in the columns of doc/data/thresholds.csv: law, length_m, gravity, threshold_w_m2,
+    bracket_low, bracket_high (W/m^2; no threshold where the search did not converge)."""
+    return [{"law": r["law"], "length_m": r["beam_length_m"], "gravity": r["gravity"],
+             "threshold_w_m2": r["threshold_w_m2"] if r["status"] == "converged" else "",
+             "bracket_low": r["bracket_low_w_m2"], "bracket_high": r["bracket_high_w_m2"]} for r in rows]
+
+
 def write_csv(rows: list[dict], path) -> Path:
     """The table as CSV."""
     path = Path(path)
@@ -304,7 +313,10 @@ def main(argv=None) -> int:
     except (SweepError, OSError) as err:  # a bad option or folder, a stale table: one line, no traceback
         print(f"fig9_gravity_threshold: {err}", file=sys.stderr)
         return 2
-    print(write_csv(rows, (DOC_DATA if mode == "full" else Path(args.output_dir)) / "fig9_thresholds.csv"))
+    folder = DOC_DATA if mode == "full" else Path(args.output_dir)
+    print(write_csv(rows, folder / "fig9_thresholds.csv"))
+    # the short form; in the output folder of a shorter mode, beside the search's own thresholds.csv
+    print(write_csv(threshold_rows(rows), folder / ("thresholds.csv" if mode == "full" else "threshold_per_length.csv")))
     print(plot(rows, args.output_dir))
     return 0
 

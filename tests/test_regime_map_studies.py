@@ -34,6 +34,13 @@ def test_regime_map_ci_mode(tmp_path):
         assert (tmp_path / r["results"]).exists()
     verdict = {(float(r["beam_length_m"]), float(r["peak_intensity_w_m2"])): r["verdict"] for r in rows}
     assert verdict[(6e-3, 7e3)] == "static" and verdict[(6e-3, 3.5e4)] == "undecided"
+    # the short form (doc/data/regime_map.csv in full mode): the same cases and verdicts
+    with open(tmp_path / "regime_map.csv", newline="") as f:
+        short = list(csv.DictReader(f))
+    assert list(short[0]) == ["law", "length_m", "intensity_w_m2", "gravity", "verdict", "frequency_hz",
+                              "amplitude_mm", "mode"]
+    assert {(float(r["length_m"]), float(r["intensity_w_m2"])): r["verdict"] for r in short} == verdict
+    assert {r["gravity"] for r in short} == {"False"} and {r["law"] for r in short} == {"paper-calibrated"}
     # the case scenes are the Fig. 5 scene with the grid's values and the mode's mesh
     from ngslce.io import read_results
 
@@ -91,6 +98,15 @@ def test_gravity_threshold_ci_mode(tmp_path):
         assert int(r["runs"]) == len(runs) >= 1
         assert all(word in VERDICTS for _, word in runs)
         assert float(runs[0][0]) == low and runs[0][1] == "static"
+    with open(tmp_path / "threshold_per_length.csv", newline="") as f:
+        short = list(csv.DictReader(f))
+    assert list(short[0]) == ["law", "length_m", "gravity", "threshold_w_m2", "bracket_low", "bracket_high"]
+    assert sorted((float(r["length_m"]), r["gravity"]) for r in short) == sorted(
+        (float(r["beam_length_m"]), r["gravity"]) for r in rows)
+    # a threshold only where the search converged
+    status = {(float(r["beam_length_m"]), r["gravity"]): r["status"] for r in rows}
+    assert all((r["threshold_w_m2"] != "") == (status[float(r["length_m"]), r["gravity"]] == "converged")
+               for r in short)
     # the gravity axis reaches the scenes: [gravity] on in half of the runs
     from ngslce.io import read_results
 
