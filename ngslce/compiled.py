@@ -3,15 +3,19 @@
 ``CoefficientFunction.Compile(realcompile=True)`` writes the integrand as C++, compiles it with the
 ``ngscxx`` script NGSolve ships beside the Python executable and links it in. Measured on the paper's
 tank (7.2k dofs, one thread): residual evaluations of the fluid 16 -> 4.7 ms, of the solid 5.4 -> 1.8 ms,
-Jacobian assembly of the fluid 78 -> 42 ms; but the three forms took 78 s to compile. NGSolve keeps
-compiled code for the life of a process (so a remesh, whose forms generate the same code, reuses it),
-not across processes. Here a small wrapper stands in for ``ngscxx`` on the PATH: it keys each
-translation unit by the hash of its source, the compiler command and the real script, and copies a
-cached object file instead of compiling. The generated code is free of addresses (NGSolve puts the
-pointers to parameters and fields into a separate unit, which is tiny, compiled each time and not
-kept), and
-material constants enter as literals, so scenes that differ only in light, geometry or mesh share the
-cache, and a sweep compiles once.
+Jacobian assembly of the fluid 78 -> 42 ms; but the three forms took 78 s to compile.
+Here a small wrapper stands in for ``ngscxx`` on the PATH: it keys each translation unit by the hash
+of its source, the compiler command and the real script, and copies a cached object file instead of
+compiling. The generated code is free of addresses (NGSolve puts the pointers to parameters and fields
+into a separate unit, which is tiny, compiled each time and not kept), and material constants enter as
+literals, so scenes that differ only in light, geometry or mesh share the cache, and a sweep compiles
+once. NGSolve does not reuse compiled code within a process: the same integrand compiled again (the
+forms of a remeshed model, the next case a sweep's worker runs) is generated again, identical but for
+the numbers of its pointers (``compiled_code_pointerN``, from a counter of the process). So the key
+is the code with those numbers counted from the unit's first, the cached object keeps such relative
+names, and ``objcopy --redefine-syms`` renames a copy to the unit's own (without objcopy, the key is
+the code as it is: a remesh then compiles anew). Measured on the 15 mm curl of the hard cases (two
+remeshes): every remesh compiled its 9-10 units again, ~10 s each on one core, before this.
 
 ``solver.compile`` in the scene: ``"auto"`` compiles when a C++ compiler and ``ngscxx`` are found (else
 the forms run in NGSolve's interpreted-but-fused ``Compile()`` and a line in the log says so), ``"real"``
@@ -40,6 +44,9 @@ _WRAPPER = '''#!{python}
 """ngscxx with an object-file cache (written by ngslce.compiled; safe to delete)."""
 import hashlib, os, re, subprocess, sys
 REAL = {real!r}
+CACHE = {cache!r}
+OBJCOPY = {objcopy!r}
+POINTER = re.compile(rb"compiled_code_pointer([0-9]+)")
 args = sys.argv[1:]
 source = args[args.index("-c") + 1] if "-c" in args and "-o" in args else None
 if source is not None:
@@ -47,24 +54,45 @@ if source is not None:
         text = f.read()
     if re.search(rb"0x[0-9a-fA-F]{{8,}}", text):  # NGSolve's unit of addresses: new in every process
         source = None
+
+
+def renamed(src, dst, pairs):
+    """Copy the object file src to dst with its symbols renamed (old, new); False if objcopy failed."""
+    if not pairs:
+        with open(src, "rb") as a, open(dst, "wb") as b:
+            b.write(a.read())
+        return True
+    table = dst + ".symbols"
+    with open(table, "wb") as f:
+        f.write(b"".join(old + b" " + new + b"\\n" for old, new in pairs))
+    ok = subprocess.call([OBJCOPY, "--redefine-syms=" + table, src, dst]) == 0
+    os.remove(table)
+    return ok
+
+
 if source is not None:
     target = args[args.index("-o") + 1]
+    # The unit's pointers to parameters and fields are numbered by a counter of the process: the
+    # same integrand compiled again (after a remesh, in the next case of a sweep's worker) differs
+    # only in those numbers. With objcopy, the key is the code numbered from the unit's first pointer,
+    # the cached object has those relative names, and a copy is renamed to the unit's own.
+    numbers = sorted({{int(n) for n in POINTER.findall(text)}}) if OBJCOPY else []
+    base = numbers[0] if numbers else 0
+    keyed = POINTER.sub(lambda m: b"ngslce_pointer%d" % (int(m.group(1)) - base), text) if numbers else text
+    to_unit = [(b"ngslce_pointer%d" % (n - base), b"compiled_code_pointer%d" % n) for n in numbers]
     key = hashlib.sha256()
     with open(REAL, "rb") as f:
         key.update(f.read())
     key.update(" ".join(a for a in args if a not in (source, target)).encode())
-    key.update(text)
-    cached = os.path.join({cache!r}, key.hexdigest() + ".o")
-    if os.path.exists(cached):
-        with open(cached, "rb") as src, open(target, "wb") as dst:
-            dst.write(src.read())
+    key.update(keyed)
+    cached = os.path.join(CACHE, key.hexdigest() + ".o")
+    if os.path.exists(cached) and renamed(cached, target, to_unit):
         sys.exit(0)
     code = subprocess.call([REAL] + args)
     if code == 0:
         partial = cached + ".%d" % os.getpid()
-        with open(target, "rb") as src, open(partial, "wb") as dst:
-            dst.write(src.read())
-        os.replace(partial, cached)
+        if renamed(target, partial, [(new, old) for old, new in to_unit]):
+            os.replace(partial, cached)
     sys.exit(code)
 os.execv(REAL, [REAL] + args)
 '''
@@ -96,7 +124,8 @@ def compiler_setup() -> str | None:
     try:
         wrapper_dir.mkdir(parents=True, exist_ok=True)
         wrapper = wrapper_dir / "ngscxx"
-        text = _WRAPPER.format(python=sys.executable, real=str(real), cache=str(cache))
+        text = _WRAPPER.format(python=sys.executable, real=str(real), cache=str(cache),
+                               objcopy=shutil.which("objcopy"))
         if not wrapper.exists() or wrapper.read_text() != text:
             partial = wrapper.with_suffix(f".{os.getpid()}")
             partial.write_text(text)

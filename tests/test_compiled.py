@@ -99,3 +99,24 @@ def test_a_second_process_takes_the_compiled_objects_from_the_cache(tmp_path):
     print(f"\nbuild times {times} s, cached objects {objects}")
     assert objects[0] > 0 and objects[1] == objects[0]
     assert times[1] < 0.5 * times[0]
+
+
+@needs_compiler
+def test_an_integrand_compiled_again_in_the_same_process_comes_from_the_cache(tmp_path):
+    """NGSolve numbers a unit's pointers by a counter of the process: compiled a second time (as after a
+    remesh), the same integrand is new code to a plain source hash. The cache keys the code with the
+    numbers made relative and renames the symbols of its copy: no second object, the same values."""
+    code = ("import ngsolve as ng; from netgen.geom2d import unit_square; from ngslce.compiled import "
+            "compiler_setup, compile_integrand; compiler_setup(); "
+            "mesh = ng.Mesh(unit_square.GenerateMesh(maxh=0.5)); p, q = ng.Parameter(2.0), ng.Parameter(3.0); "
+            "values = []\n"
+            "for _ in range(2):\n"
+            "    cf = compile_integrand(p * ng.x + q * ng.sin(ng.y), True)\n"
+            "    values.append(ng.Integrate(cf, mesh))\n"
+            "print(values[0], values[1])")
+    env = {"NGSLCE_COMPILE_CACHE": str(tmp_path), "PATH": "/usr/bin:/bin"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    first, second = map(float, out.stdout.split()[-2:])
+    # int_0^1 int_0^1 2x + 3 sin y = 1 + 3 (1 - cos 1), to the quadrature's accuracy on order 5 rules
+    assert first == second == pytest.approx(1 + 3 * (1 - np.cos(1.0)), rel=1e-6)
+    assert len(list(tmp_path.glob("*.o"))) == 1
