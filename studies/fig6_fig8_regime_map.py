@@ -53,6 +53,9 @@
 # ~40 ms of a large swing) and ~1.5 min compiling the forms; 6 mm cases (doc/results_paper.md) 1-13 min
 # per 2 s. So a long beam that swings widely costs ~1 h per 2 s on the quick mesh and more on the
 # default one; estimate for full (32 cases, default mesh): 10-20 h on 2 cores, quick (12 cases) 3-5 h.
+# Those remeshes compiled the forms again each time; since the compiled-code cache keeps them
+# (ngslce/compiled.py) a remesh costs its meshing and transfer only (the 15 mm curl of the hard cases:
+# 2 remeshes, 264 -> 127 s cold, 55 s warm), and a worker's later cases no longer recompile.
 # Run: `python studies/fig6_fig8_regime_map.py [--ci | --full] [--law KIND] [--law-scale S] [--intensities J ...]
 # [--workers N] [-o DIR]`.
 

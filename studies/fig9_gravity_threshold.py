@@ -50,8 +50,9 @@
 # **Cost (measured, loaded 2-core machine, one thread per run).** ci: 8 runs of 2-6 s, ~40 s with the
 # cluster's start. Full (estimate): the 2 ends and ~5 midpoints per row, 8 rows: ~56 runs; static runs
 # reach dt_max and are cheap (minutes), cycling 6 mm runs take 5-25 min per 2 s on the default mesh, and a
-# 15 mm beam that swings widely remeshes every ~40 ms (20-60 s each: 13 min for 0.44 s on the quick mesh,
-# `studies/fig6_fig8_regime_map.py`), so ~15-30 h on 2 cores; quick (10 %: ~4 midpoints): ~48 runs,
+# 15 mm beam that swings widely remeshes every ~40 ms (20-60 s each before the compiled-code cache kept
+# remeshed forms, less now: 13 min for 0.44 s on the quick mesh, `studies/fig6_fig8_regime_map.py`), so
+# ~15-30 h on 2 cores; quick (10 %: ~4 midpoints): ~48 runs,
 # ~5-10 h. Long beams at high intensity may reach the tank's wall: a failed run, which the search takes
 # as undecided (the row ends there with its bracket) and the table's evaluations list as "failed".
 # Run: `python studies/fig9_gravity_threshold.py [--ci | --full] [--law KIND] [--law-scale S] [--bracket LOW HIGH]
