@@ -151,30 +151,26 @@ def test_csm3_coarse_level():
 
 
 #: FSI3, (mean, amplitude, frequency) per quantity; the means of uy and lift are near zero (1.5 mm against
-#: 34 mm, 2 N/m against 150 N/m) and not asked. Measured at this level (P2, h 60 / 10 / 2 mm, 12.6k
-#: unknowns, dt 1 ms; doc/validation.md): ux -36 % in mean and amplitude, uy amplitude -23 %, drag mean
-#: -9.6 % and amplitude -24 %, lift amplitude -9.4 %, frequencies -1.6 % (uy, lift) and -4.3 % (ux,
-#: drag: the published 10.9 Hz is not twice the published 5.3 Hz, ours are). The medium level (P2,
-#: h 40 / 5 / 1 mm, 29k unknowns) is within 1 % of the published uy and lift amplitudes and frequencies
-#: and the drag mean, 11 % in ux and 20 % in drag's amplitude, and the coarse level differs from it by as
-#: much as from the published values (ux -42 %, uy amplitude -24 %, drag mean -9 %, lift amplitude -8 %):
-#: its error is spatial, chiefly the bar (two P2 triangles across it: too stiff, too small a swing).
-#: Halving dt changes this level's values by <= 0.3 % (displacements, lift) and 1.1 % (drag amplitude);
-#: Newton's update test leaves noise of ~1 N/m on the forces, <= 0.8 % of their amplitudes. The
-#: tolerances are the measured errors with a margin of a fifth of the error, at least 1 point (those effects,
-#: and the ~1 s by which the onset of the swing, grown from round-off, may move).
-FSI3_TOLERANCES = {"ux": (0.45, 0.45, 0.06), "uy": (None, 0.28, 0.03), "drag": (0.12, 0.29, 0.06),
-                   "lift": (None, 0.12, 0.03)}
+#: 34 mm, 2 N/m against 150 N/m) and not asked. Measured with the default skew-symmetric convection
+#: (doc/validation.md), 8 s, analysed over the last second. This level (P2, h 60 / 10 / 2 mm, 12.6k
+#: unknowns, dt 1 ms): ux -26 % in mean and +27 % in amplitude, uy amplitude +9.3 %, drag mean -1.5 %
+#: and amplitude +57 %, lift amplitude +24 %; frequencies -0.01 % (ux, drag against 10.9 Hz) and +2.8 %
+#: (uy, lift against 5.3 Hz; the later Featflow 5.46 Hz: -0.2 %). The medium level (P2, h 40 / 5 / 1 mm,
+#: 29k unknowns) is within 2.1 % of every published value but drag's amplitude (+18 %) and lift's
+#: (+9.8 %): refining h takes each error towards the reference (ux amplitude 27 -> 2 %, uy 9 -> -2 %,
+#: drag 57 -> 18 %, lift 24 -> 10 %), so this level's error is spatial, chiefly the bar (two P2
+#: triangles across it). Halving dt changed its values (convective form) by <= 0.3 % (displacements, lift) and
+#: 1.1 % (drag amplitude); Newton's update test leaves noise of ~1 N/m on the forces, <= 0.8 % of their
+#: amplitudes. The tolerances are the measured errors with a margin of a fifth of the error, at least
+#: 1 point (those effects, and the ~1 s by which the onset of the swing, grown from round-off, may move).
+FSI3_TOLERANCES = {"ux": (0.32, 0.33, 0.02), "uy": (None, 0.12, 0.04), "drag": (0.03, 0.69, 0.02),
+                   "lift": (None, 0.29, 0.04)}
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="the skew-symmetric default moves the coarse level's drag and lift amplitudes to "
-                   "+57 / +24 % of the published values (convective form: -24 / -9 %); the tolerances were "
-                   "set on the convective form and wait for the medium level with the default "
-                   "(doc/validation.md)", strict=False)
 def test_fsi3_coarse_level():
-    """FSI3 at the study's coarse level from rest to 10 s, analysed over the last second (~30 min on the
-    shared machine: 4000 steps of the nearly steady flow at 0.08 s, 6000 of the swinging bar at 0.25 s).
+    """FSI3 at the study's coarse level from rest to the study's end (8 s), analysed over the last second
+    (~30 min on the shared machine: 0.08 s per step of the nearly steady flow, 0.25 s of the swinging bar).
     Run in full, not from a stored developed state: it checks the ramp, the onset of the swing (from
     t ~ 4 s on this mesh) and its saturation (periodic from ~8 s), and a stored state would break with
     any change of mesh or space layout."""
