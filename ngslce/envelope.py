@@ -85,7 +85,11 @@ def _least(h, hinv, x, q, constraints) -> tuple[np.ndarray, np.ndarray]:
                 ok = np.abs(np.linalg.det(m)) > 1e-200
                 lam = np.linalg.solve(np.where(ok[:, None, None], m, np.eye(size)), r[..., None])[..., 0]
                 p = x - np.einsum("rkl,rml,rm->rk", hinv, a, lam)
-                cost = np.where(ok, q + np.einsum("rm,rm->r", r, lam), np.inf)
+                # the cost of the point itself, not q + r . lam: with a nearly singular m the solve can
+                # return a lam whose r . lam is hugely negative (measured: -1.6e20 for a limit cycle of
+                # 60 cycles, which then looked like rest), while (p - x)^T H (p - x) >= 0 always
+                d = p - x
+                cost = np.where(ok, q + np.einsum("rk,rkl,rl->r", d, h, d), np.inf)
             else:
                 p, cost = x, q
             for n, c in constraints:
