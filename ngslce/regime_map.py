@@ -1,0 +1,211 @@
+"""A regime map's table in the short form of doc/data/regime_map.csv, and its figures (paper Figs. 6
+and 8a), from the rows of a map study (``studies/fig6_fig8_regime_map.py``: one dict per case with the
+beam length, peak intensity, law, status and the motion's summary) and its results files only.
+
+``cell`` says what a case shows on the map: its verdict (or "failed", "not run") and the text of the
+cell; ``plot_fig6`` draws per (L, J_o) the beam's snapshots and the tip's vertical displacement,
+``plot_fig8`` the colour map of frequency per cantilever mode.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+#: the columns of doc/data/regime_map.csv (one row per case, any study of the maps): name -> the map
+#: study's column (None: the gravity flag, given)
+REGIME_MAP_COLUMNS = {"law": "law", "length_m": "beam_length_m", "intensity_w_m2": "peak_intensity_w_m2",
+                      "gravity": None, "verdict": "verdict", "frequency_hz": "frequency_hz",
+                      "amplitude_mm": "amplitude_mm", "mode": "mode"}
+
+
+def regime_map_rows(rows: list[dict], gravity: bool = False) -> list[dict]:
+    """The table in the columns of doc/data/regime_map.csv (a run that did not complete: its status as
+    the verdict, no numbers)."""
+    out = []
+    for r in rows:
+        done = r["status"] == "completed"
+        out.append({k: (gravity if src is None else
+                        r.get(src, "") if done or k in ("law", "length_m", "intensity_w_m2") else "")
+                    for k, src in REGIME_MAP_COLUMNS.items()})
+        if not done:
+            out[-1]["verdict"] = r["status"]
+    return out
+
+
+def cell(row: dict) -> tuple[str, str]:
+    """What the regime map shows for a case: (kind, text); kind is the verdict or "failed", "not run"."""
+    if row["status"] == "not run":
+        return "not run", "not run"
+    if row["status"] == "failed":  # e.g. the beam reached the tank's wall (the CSV's error says why)
+        end = row.get("end_time_s", math.nan)
+        return "failed", f"failed\nat t = {end:.3g} s" if np.isfinite(end) else "failed"
+    if row["status"] != "completed":  # running or interrupted: its verdict is not the run's yet
+        return "not run", row["status"]
+    word = row.get("verdict") or "undecided"  # a completed run without a verdict cannot be told
+    f, f2, mode = row.get("frequency_hz", math.nan), row.get("secondary_frequency_hz", math.nan), row.get("mode")
+    mode_text = f"mode {int(mode)}" if mode is not None and np.isfinite(mode) else "mode ?"
+    if word == "static":
+        return word, "static"
+    if word == "undecided":
+        needed = row.get("needed_time_s", math.nan)
+        more = f"+{needed:.2g} s" if np.isfinite(needed) else "not foreseeable"
+        return word, f"undecided\n({more})"
+    if word == "complex":
+        return word, f"complex\n{f:.3g} / {f2:.3g} Hz\n{mode_text}"
+    return word, f"{f:.3g} Hz\n{mode_text}"
+
+
+def _grid(rows):
+    lengths = sorted({r["beam_length_m"] for r in rows})
+    intensities = sorted({r["peak_intensity_w_m2"] for r in rows})
+    return lengths, intensities, {(r["beam_length_m"], r["peak_intensity_w_m2"]): r for r in rows}
+
+
+def _axis_label(rows) -> str:
+    r = rows[0]
+    text = f"peak intensity J_o (W/m^2); law: {r['law']}, s = {r['temperature_scale']:g}"
+    return text + (" (= the plain law at s J_o)" if r["temperature_scale"] != 1 else "")
+
+
+def plot_fig6(rows, output_dir=".") -> list[Path]:
+    """Fig. 6 (a) snapshots and (b) tip vertical displacement per (L, J_o), from the results files."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ngslce.io import read_results
+
+    lengths, intensities, by = _grid(rows)
+    out = []
+    for part in ("a", "b"):
+        fig, axes = plt.subplots(len(lengths), len(intensities), squeeze=False,
+                                 figsize=(max(2.4 * len(intensities) + 1, 7), 2.3 * len(lengths) + 1.2))
+        for (i, length), (j, intensity) in ((a, b) for a in enumerate(lengths) for b in enumerate(intensities)):
+            ax, row = axes[i, j], by.get((length, intensity))
+            path = Path(output_dir) / row["results"] if row else None
+            ax.set_title(f"L = {1e3 * length:g} mm, J_o = {intensity:.3g}\n" + cell(row)[1].replace("\n", ", ")
+                         if row else "", fontsize=6)
+            ax.tick_params(labelsize=6)
+            if path is None or not path.exists():
+                ax.text(0.5, 0.5, "not run", ha="center", va="center", transform=ax.transAxes)
+                continue
+            res = read_results(path)
+            if "timeseries" not in res:  # failed before its first step
+                continue
+            if part == "a":
+                _snapshots(ax, res)
+            else:
+                ts = res["timeseries"]
+                ax.plot(ts["time"], 1e3 * ts["tip_displacement"][:, 1], lw=0.7)
+                ax.set_xlabel("t (s)", fontsize=6)
+                ax.set_ylabel("tip y displacement (mm)", fontsize=6)
+        what = "(a) snapshots over the last quarter of each run" if part == "a" else "(b) tip vertical displacement"
+        fig.suptitle(f"Fig. 6 {what}\nrows: beam length; columns: {_axis_label(rows)}", fontsize=8)
+        fig.tight_layout()
+        out.append(Path(output_dir) / f"fig6{part}_{'snapshots' if part == 'a' else 'tip'}.png")
+        fig.savefig(out[-1], dpi=110)
+        plt.close(fig)
+    return out
+
+
+def _snapshots(ax, res: dict, n: int = 6) -> None:
+    """``n`` outlines evenly over the last quarter of the run (dark: early), the reference, the light."""
+    import matplotlib
+
+    ref = 1e3 * res["mesh"]["outline_reference"]
+    ax.fill(ref[:, 0], ref[:, 1], color="0.88", lw=0)
+    snaps = res.get("snapshots", {})
+    if "outline" in snaps and len(snaps["time"]):
+        st = snaps["time"]
+        picks = np.unique([int(np.argmin(np.abs(st - tm))) for tm in np.linspace(st[0] + 0.75 * (st[-1] - st[0]),
+                                                                                   st[-1], n)])
+        for k, idx in enumerate(picks):
+            outline = 1e3 * snaps["outline"][idx]
+            ax.plot(np.append(outline[:, 0], outline[0, 0]), np.append(outline[:, 1], outline[0, 1]), lw=0.7,
+                    color=matplotlib.colormaps["viridis"](0.15 + 0.7 * k / max(len(picks) - 1, 1)))
+    light = res["scene_resolved"]["light"]
+    ax.axhline(1e3 * light["center_height"], color="goldenrod", lw=0.6, ls="--")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (mm)", fontsize=6)
+
+
+#: one colour map of the frequency per cantilever mode (the paper's two colour bars); None: not resolved
+MODE_CMAPS = {1: "Blues", 2: "Oranges", 3: "Purples", None: "YlGn"}
+
+
+def plot_fig8(rows, output_dir=".") -> Path:
+    """Fig. 8a: frequency and mode per (L, J_o); static, undecided, failed cells marked as such."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap, LogNorm
+    from matplotlib.patches import Polygon, Rectangle
+
+    lengths, intensities, by = _grid(rows)
+    freqs = [r[k] for r in rows if cell(r)[0] in ("oscillating", "complex")
+             for k in ("frequency_hz", "secondary_frequency_hz") if np.isfinite(r.get(k, math.nan)) and r[k] > 0]
+    lo, hi = (min(freqs), max(freqs)) if freqs else (1.0, 10.0)
+    norm = LogNorm(0.8 * lo, 1.25 * hi)  # log: a fast secondary motion (~90 Hz) beside ~6 Hz cycles
+
+    def colour(f, mode):
+        key = mode if mode in MODE_CMAPS else (3 if mode is not None and mode > 3 else None)
+        return matplotlib.colormaps[MODE_CMAPS[key]](0.25 + 0.7 * norm(f)), key
+
+    fig, ax = plt.subplots(figsize=(max(1.3 * len(intensities) + 3.5, 8), 1.0 * len(lengths) + 1.8))
+    used = set()
+    for i, length in enumerate(lengths):
+        for j, intensity in enumerate(intensities):
+            row = by.get((length, intensity))
+            kind, text = cell(row) if row else ("not run", "not run")
+            mode = row.get("mode") if row else None
+            mode = int(mode) if mode is not None and np.isfinite(mode) else None
+            box = dict(xy=(j - 0.5, i - 0.5), width=1, height=1, ec="white", lw=1.5)
+            if kind == "oscillating":
+                c, key = colour(row["frequency_hz"], mode)
+                used.add(key)
+                ax.add_patch(Rectangle(fc=c, **box))
+            elif kind == "complex":  # lower-left triangle: the main frequency; upper-right: the second
+                for f, corners in ((row["frequency_hz"], [(-0.5, -0.5), (0.5, -0.5), (-0.5, 0.5)]),
+                                   (row["secondary_frequency_hz"], [(0.5, 0.5), (0.5, -0.5), (-0.5, 0.5)])):
+                    c, key = colour(f, mode) if np.isfinite(f) else ("0.7", None)
+                    used.add(key)
+                    ax.add_patch(Polygon([(j + x, i + y) for x, y in corners], fc=c, ec="white", lw=1.5))
+            elif kind == "static":
+                ax.add_patch(Rectangle(fc="0.75", **box))
+            elif kind == "undecided":
+                ax.add_patch(Rectangle(fc="white", hatch="///", **{**box, "ec": "0.5"}))
+            elif kind == "failed":
+                ax.add_patch(Rectangle(fc="white", **box))
+                ax.plot([j - 0.45, j + 0.45], [i - 0.45, i + 0.45], "r-", [j - 0.45, j + 0.45],
+                        [i + 0.45, i - 0.45], "r-", lw=0.8)
+            ax.text(j, i, text, ha="center", va="center", fontsize=6,
+                    bbox=dict(fc="white", ec="none", alpha=0.6, pad=0.5) if kind != "not run" else None)
+    ax.set_xlim(-0.5, len(intensities) - 0.5)
+    ax.set_ylim(-0.5, len(lengths) - 0.5)
+    ax.set_xticks(range(len(intensities)), [f"{j:.3g}\n({0.1 * j:,.0f} mW/cm²)" for j in intensities], fontsize=7)
+    ax.set_yticks(range(len(lengths)), [f"{1e3 * v:g}" for v in lengths])
+    ax.set_xlabel(_axis_label(rows), fontsize=8)
+    ax.set_ylabel("beam length L (mm)")
+    ticks = [t for t in (1, 2, 3, 5, 7, 10, 15, 20, 30, 50, 70, 100, 150, 200) if norm.vmin <= t <= norm.vmax]
+    for key in sorted(used, key=lambda k: -99 if k is None else -k):  # the first bar is drawn outermost
+        shades = ListedColormap(matplotlib.colormaps[MODE_CMAPS[key]](np.linspace(0.25, 0.95, 256)))
+        bar = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=shades), ax=ax, fraction=0.035, pad=0.03,
+                           ticks=ticks, format="%g")
+        bar.ax.minorticks_off()
+        bar.ax.tick_params(labelsize=6)
+        bar.set_label("Hz, " + {None: "mode not resolved", 3: "mode >= 3"}.get(key, f"mode {key}"), fontsize=7)
+    ax.set_title("Fig. 8a: frequency and mode of each run's last regime\ngrey: static; hatched: undecided "
+                 "(+ the simulated time it needs); split: complex, both frequencies", fontsize=8)
+    fig.tight_layout()
+    path = Path(output_dir) / "fig8_regime_map.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+__all__ = ["REGIME_MAP_COLUMNS", "cell", "plot_fig6", "plot_fig8", "regime_map_rows"]
