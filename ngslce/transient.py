@@ -255,8 +255,7 @@ class TransientSolver:
         if self.quadratic_predictor and h.last_dt is not None:
             # the converged step lies within ~6 tol of this guess (the error test), while the linear
             # guess is off by dt^2/2 d2U/dt2: Newton's first update is smaller, and so is the shadow's
-            state.vec.data = (h.state.vec + dt * h.rate.vec
-                              + (0.5 * dt * dt / h.last_dt) * (h.rate.vec - h.older_rate.vec))
+            self._extrapolate(dt, state.vec)
         else:
             state.vec.data = h.state.vec + dt * h.rate.vec
         for name, order in self.view.orders.items():
@@ -264,13 +263,18 @@ class TransientSolver:
                 rng = self.model.product.dof_range(name)
                 state.vec[rng] = h.state.vec[rng]
 
+    def _extrapolate(self, dt: float, out) -> None:
+        """``out`` = the explicit second-order predictor of U_{n+1} from the last two rates."""
+        h = self.history
+        out.data = h.state.vec + dt * h.rate.vec + (0.5 * dt * dt / h.last_dt) * (h.rate.vec - h.older_rate.vec)
+
     def _error(self, dt: float) -> float:
         """Weighted local-error indicator of the converged step (<= 1: acceptable)."""
         h = self.history
         if h.last_dt is None:
             return 0.0  # no history for the predictor on the first step
         pred = h.state.vec.CreateVector()
-        pred.data = h.state.vec + dt * h.rate.vec + (0.5 * dt * dt / h.last_dt) * (h.rate.vec - h.older_rate.vec)
+        self._extrapolate(dt, pred)
         diff = pred.CreateVector()
         diff.data = self.model.state.vec - pred
         diff_values, state = diff.FV().NumPy(), self.model.state.vec.FV().NumPy()
