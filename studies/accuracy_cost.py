@@ -80,9 +80,8 @@ def _scene(mode, field=None, value=None):
     s = load_scene(SCENE)
     m = MODES[mode]
     # the Korpas fit itself (INTENSITY is on its axis), whatever law the Fig. 5 scene ships
-    law = dataclasses.replace(s.solid.stretch_law, kind="korpas-fit", temperature_scale=1.0)
-    s = s.replace(solid=dataclasses.replace(s.solid, stretch_law=law),
-                  mesh=dataclasses.replace(s.mesh, **m["mesh"]),
+    s = s.with_stretch_law(kind="korpas-fit", temperature_scale=1.0)
+    s = s.replace(mesh=dataclasses.replace(s.mesh, **m["mesh"]),
                   light=dataclasses.replace(s.light, peak_intensity=INTENSITY),
                   analysis=dataclasses.replace(s.analysis, end_time=m["end_time"]),
                   solver=dataclasses.replace(s.solver, threads=1),

@@ -91,9 +91,8 @@ def scene(scale: float, mode="full"):
 
     m = MODES[mode]
     s = load_scene(SCENE)
-    law = dataclasses.replace(s.solid.stretch_law, kind="korpas-fit", temperature_scale=scale)
+    s = s.with_stretch_law(kind="korpas-fit", temperature_scale=scale)
     return s.replace(name=run_name(scale), mesh=dataclasses.replace(s.mesh, **m["mesh"]),
-                     solid=dataclasses.replace(s.solid, stretch_law=law),
                      light=dataclasses.replace(s.light, peak_intensity=PAPER_INTENSITY),
                      analysis=dataclasses.replace(s.analysis, end_time=m["end_time"]),
                      solver=dataclasses.replace(s.solver, threads=1),
@@ -184,8 +183,7 @@ def calibrated_scale(fitted: dict) -> float:
 def shipped_scene(mode="full"):
     """The Fig. 5 scene with the shipped law, ``kind = "paper-calibrated"``, at the paper's intensity."""
     s = scene(1.0, mode)
-    law = dataclasses.replace(s.solid.stretch_law, kind="paper-calibrated", temperature_scale=1.0)
-    return s.replace(name=CONFIRMATION, solid=dataclasses.replace(s.solid, stretch_law=law))
+    return s.with_stretch_law(kind="paper-calibrated", temperature_scale=1.0).replace(name=CONFIRMATION)
 
 
 def run(mode="full", output_dir=".", jobs: int = 1) -> dict:

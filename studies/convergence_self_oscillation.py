@@ -97,8 +97,8 @@ def scene(case: str, level: str, tolerance: float, mode="full"):
     levels, _, end, cases = _setup(mode)
     s = load_scene(SCENE)
     # the Korpas fit itself (the intensities above are on its axis), whatever law the Fig. 5 scene ships
-    law = dataclasses.replace(s.solid.stretch_law, kind="korpas-fit", temperature_scale=1.0)
-    return s.replace(name=run_name(case, level, tolerance), solid=dataclasses.replace(s.solid, stretch_law=law),
+    s = s.with_stretch_law(kind="korpas-fit", temperature_scale=1.0)
+    return s.replace(name=run_name(case, level, tolerance),
                      mesh=dataclasses.replace(s.mesh, **levels[level]),
                      light=dataclasses.replace(s.light, peak_intensity=cases[case]),
                      time=dataclasses.replace(s.time, tolerance=tolerance),

@@ -64,8 +64,7 @@ def variant(base, changes: dict, quick: bool = True, end_time: float | None = No
     s = base.with_stretch_law(kind="korpas-fit", temperature_scale=1.0)
     for table, fields in changes.items():
         if table == "stretch_law":
-            law = dataclasses.replace(s.solid.stretch_law, **fields)
-            s = s.replace(solid=dataclasses.replace(s.solid, stretch_law=law))
+            s = s.with_stretch_law(**fields)
         else:
             s = s.replace(**{table: dataclasses.replace(getattr(s, table), **fields)})
     if quick:

@@ -90,9 +90,8 @@ def measure(name: str, steps: int, dt: float) -> dict:
 
     in_force = _set_bonuses(SETTINGS[name])
     base = load_scene(resources.files("ngslce") / "data" / "demo.toml")
-    law = dataclasses.replace(base.solid.stretch_law, kind="korpas-fit", temperature_scale=1.0)
-    scene = base.replace(solid=dataclasses.replace(base.solid, stretch_law=law),
-                         light=dataclasses.replace(base.light, peak_intensity=INTENSITY),
+    base = base.with_stretch_law(kind="korpas-fit", temperature_scale=1.0)
+    scene = base.replace(light=dataclasses.replace(base.light, peak_intensity=INTENSITY),
                          time=dataclasses.replace(base.time, adaptive=False, dt_initial=dt, dt_max=dt),
                          solver=dataclasses.replace(base.solver, threads=1))
     ng.SetNumThreads(1)

@@ -67,9 +67,8 @@ def measure(level: str, threads: int, library_defaults: bool = False) -> dict:
 
     held = "library pools at their defaults" if library_defaults else hold_library_threads(threads)
     base = load_scene(SCENE)
-    law = dataclasses.replace(base.solid.stretch_law, kind="korpas-fit", temperature_scale=1.0)
+    base = base.with_stretch_law(kind="korpas-fit", temperature_scale=1.0)
     scene = base.replace(mesh=dataclasses.replace(base.mesh, **LEVELS[level]),
-                         solid=dataclasses.replace(base.solid, stretch_law=law),
                          light=dataclasses.replace(base.light, peak_intensity=INTENSITY),
                          time=dataclasses.replace(base.time, adaptive=False, dt_initial=DT, dt_max=DT),
                          solver=dataclasses.replace(base.solver, threads=threads))
