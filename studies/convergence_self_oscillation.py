@@ -235,13 +235,17 @@ def write_json(output_dir=".", mode="full", path=None) -> Path:
     a run present here replaces its record.
     """
     path = Path(path) if path is not None else DOC_DATA / "convergence.json"
+    _, runs, _, cases = _setup(mode)
+
+    def key(r):
+        return r["case"], r["level"], r["tolerance"]
+
     records = table(output_dir, mode, unfinished=True)
-    fresh = {(r["case"], r["level"], r["tolerance"]) for r in records}
     if path.exists():
-        kept = [r for r in json.loads(path.read_text()) if (r["case"], r["level"], r["tolerance"]) not in fresh]
-        order = {key: i for i, key in enumerate((c, lv, t) for c in _setup(mode)[3] for lv, t in _setup(mode)[1])}
-        records = sorted(records + kept, key=lambda r: order.get((r["case"], r["level"], r["tolerance"]), 1e9))
-    _, _, _, cases = _setup(mode)
+        fresh = {key(r) for r in records}
+        kept = [r for r in json.loads(path.read_text()) if key(r) not in fresh]
+        order = {k: i for i, k in enumerate((c, lv, t) for c in cases for lv, t in runs)}
+        records = sorted(records + kept, key=lambda r: order.get(key(r), len(order)))
     verdicts = {case: converged(records, case, mode) for case in cases}
     for r in records:
         r["converged"] = verdicts[r["case"]]
