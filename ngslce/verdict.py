@@ -21,7 +21,10 @@ Method
        record's length again is asked for).
     3. A cycling regime with a second spectral peak of at least 10 % of the first that is no harmonic
        of it (:func:`ngslce.analysis.dominant_frequencies`, :func:`ngslce.analysis.secondary_frequency`)
-       over at least ``MIN_CYCLES`` cycles is "complex".
+       over at least ``MIN_CYCLES`` cycles is "complex". A weaker second line (above the spectrum's
+       5 % detection floor) is reported with its share in each half of the regime as well: a share
+       that straddles the 10 % in one run makes the word a matter of the window, not of the motion
+       (the near-threshold chatter's 31.6 Hz line holds 7-17 % of its 88 Hz line, window to window).
     4. Otherwise its per-cycle amplitudes decide (:mod:`ngslce.envelope`): three families of envelopes
        (geometric convergence near a limit cycle or rest point, the Stuart-Landau amplitude equation
        near the onset of oscillation, a slow exponential decay under a faster transient) are fitted
@@ -73,6 +76,9 @@ class Verdict:
     periods: np.ndarray  # s, per-cycle periods of the last regime
     end_time: float  # s, end of the record
     leaning: str = ""  # when undecided: the side of the best fit, "static" or "oscillating"
+    second_line: float | None = None  # Hz, strongest non-harmonic line above the 5 % floor (complex or not)
+    second_line_shares: tuple[float, ...] = ()  # its amplitude / the first's: whole regime, 1st, 2nd half
+    # (0.0: below the floor in that window; a half too short for MIN_CYCLES of the line is left out)
 
     @property
     def decided(self) -> bool:
@@ -85,6 +91,9 @@ class Verdict:
             if self.secondary_frequency is not None:
                 line += f" and {self.secondary_frequency:.3f} Hz"
             lines.append(line + f", tip amplitude {1e3 * self.amplitude:.3f} mm")
+        if self.second_line is not None:
+            shares = ", ".join(f"{100 * x:.0f} %" for x in self.second_line_shares)
+            lines.append(f"second line: {self.second_line:.3f} Hz, share of the first (regime, halves): {shares}")
         if self.envelope:
             line = f"envelope: {self.envelope}, {100 * self.decay_per_cycle:+.2f} %/cycle decay now"
             if np.isfinite(self.a_inf):
@@ -108,13 +117,38 @@ class Verdict:
                 "decay_per_cycle": float(self.decay_per_cycle), "envelope": self.envelope,
                 "needed_time_s": float(self.needed_time), "leaning": self.leaning,
                 "regimes": len(self.regimes), "regime_split": "; ".join(r.describe() for r in self.regimes),
-                "end_time_s": float(self.end_time), "reason": self.reason}
+                "end_time_s": float(self.end_time), "reason": self.reason,
+                "second_line_hz": math.nan if self.second_line is None else float(self.second_line),
+                "second_line_share": self.second_line_shares[0] if self.second_line_shares else math.nan,
+                "second_line_share_min": min(self.second_line_shares, default=math.nan),
+                "second_line_share_max": max(self.second_line_shares, default=math.nan)}
 
 
 def _rest_verdict(word, reason, regimes, t, needed=0.0) -> Verdict:
     return Verdict(word, reason, 0, math.nan, None, 0.0, math.nan, math.nan, math.nan, "", needed,
                    tuple(regimes), np.empty(0), np.empty(0), float(t[-1]),
                    "static" if word == "undecided" else "")
+
+
+def _second_line(t, y, t_start: float, peaks) -> tuple[float | None, tuple[float, ...]]:
+    """The strongest non-harmonic line of a regime's spectrum ``peaks`` above the detection floor, and
+    its share of the first line over the regime and over each of its halves (see :class:`Verdict`)."""
+    line = secondary_frequency(peaks, min_secondary=0.0)  # every returned peak is above the 5 % floor
+    if line is None:
+        return None, ()
+    share = float(peaks.amplitudes[list(peaks.frequencies).index(line)] / peaks.amplitudes[0])
+    shares = [share]
+    middle = 0.5 * (t_start + t[-1])
+    for lo, hi in ((t_start, middle), (middle, t[-1])):
+        keep = (t >= lo) & (t <= hi)
+        if np.count_nonzero(keep) < MIN_SAMPLES or line * (hi - lo) < MIN_CYCLES:
+            continue
+        half = dominant_frequencies(t[keep], y[keep], t_start=lo)
+        tol = max(0.02 * line, half.resolution)  # the same line, within the window's resolution
+        near = [a for f, a in zip(half.frequencies, half.amplitudes) if abs(f - line) <= tol]
+        first = [a for f, a in zip(half.frequencies, half.amplitudes) if abs(f - peaks.frequencies[0]) <= tol]
+        shares.append(float(near[0] / first[0]) if near and first else 0.0)
+    return line, tuple(shares)
 
 
 def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None = None,
@@ -167,13 +201,14 @@ def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None =
     s = (part.middle - part.middle[-1]) / period
     amplitude = part.amplitude / scale
     rest_n = a_rest / scale
-    frequency, secondary = last.frequency, None
+    frequency, secondary, line, shares = last.frequency, None, None, ()
     if np.count_nonzero(t >= last.t_start) >= MIN_SAMPLES:
         peaks = dominant_frequencies(t, y, t_start=last.t_start)
         # the spectrum's strongest line is the cycles' own unless a harmonic outweighs it
         strongest = peaks.frequencies[0] if peaks.frequencies.size else math.nan
         if abs(math.log(strongest / last.frequency)) < math.log(PERIOD_JUMP):  # False for nan
             frequency, secondary = float(peaks.frequencies[0]), secondary_frequency(peaks)
+            line, shares = _second_line(t, y, last.t_start, peaks)
     first = fit_window(s, amplitude)
     if len(part) >= 5:  # four envelope parameters and one degree of freedom
         judgement = judge(s[first:], amplitude[first:], rest_n)
@@ -185,7 +220,8 @@ def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None =
     since = float(t[-1] - cycles.turning_times[-1])  # a cycling beam turns every half period
     common = dict(cycles=len(part), frequency=frequency, amplitude=last.amplitude, a_inf=a_inf,
                   a_inf_sigma=sigma, decay_per_cycle=decay, envelope=label, regimes=tuple(regimes),
-                  amplitudes=part.amplitude, periods=part.period, end_time=float(t[-1]))
+                  amplitudes=part.amplitude, periods=part.period, end_time=float(t[-1]),
+                  second_line=line, second_line_shares=shares)
     n = len(part)
     if secondary is not None:
         # a second frequency counts once the regime holds MIN_CYCLES of its periods too: a settling

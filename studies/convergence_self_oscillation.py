@@ -17,7 +17,12 @@
 # (ngslce.verdict), its frequency, amplitude and mode, and the time at which a fast small motion
 # ("chatter") takes over, if it does. A case is *converged* when, at the finest tolerance, the two
 # finest space levels agree on verdict and mode with the frequency within 1 % and the amplitude within
-# 5 %, and the finest space level agrees likewise across the two finest tolerances.
+# 5 %, and the finest space level agrees likewise across the two finest tolerances. "Agree on
+# verdict": the same word, or "complex" against "oscillating" for one two-line motion -- the same
+# second line (within 1 %) whose share of the first, over the regime and its halves, overlaps between
+# the runs: the word is then a 10 % threshold on a share that scatters more within one run (the
+# near-threshold chatter's 31.6 Hz line: 7-9 % on the default mesh, 8-25 % on the fine) than the motion
+# differs between them.
 #
 # **Space levels** (what is refined; the physics, tank and light are fixed):
 #
@@ -186,12 +191,19 @@ def record(path: Path, case: str, level: str, tolerance: float) -> dict:
     steps = int(ts["attrs"]["steps"]) if "steps" in ts["attrs"] else len(ts["time"])
     rejected = int(ts["attrs"]["rejected"]) if "rejected" in ts["attrs"] else int(np.sum(ts["rejected_steps"]))
     wall = res["model"]["attrs"].get("wall_time_s", float(np.sum(ts["wall_time"])))
+    row = v.as_row() if v is not None else {}
+    # the amplitude's error bar: the scatter of the per-cycle amplitudes over the last regime's second
+    # half (a second line beats with the first, so single cycles differ by up to its share)
+    late = v.amplitudes[len(v.amplitudes) // 2:] if v is not None else np.empty(0)
     return {"case": case, "level": level, "tolerance": tolerance, "status": status,
             "commit": str(res["attrs"].get("git_commit", ""))[:7] or "-",
             "dofs": int(res["model"]["attrs"]["dofs"]), "steps": steps, "rejected": rejected,
             "wall_s": float(wall), "verdict": summary.kind, "frequency_hz": float(summary.frequency),
-            "amplitude_mm": 1e3 * float(summary.amplitude), "mode": summary.mode,
-            "chatter_onset_s": onset, "regimes": v.as_row()["regime_split"] if v is not None else "",
+            "amplitude_mm": 1e3 * float(summary.amplitude),
+            "amplitude_sd_mm": 1e3 * float(np.std(late)) if len(late) >= 3 else None, "mode": summary.mode,
+            "second_line_hz": row.get("second_line_hz"), "second_line_share_min": row.get("second_line_share_min"),
+            "second_line_share_max": row.get("second_line_share_max"),
+            "chatter_onset_s": onset, "regimes": row.get("regime_split", ""),
             "end_time_s": float(summary.end_time)}
 
 
@@ -208,8 +220,24 @@ def table(output_dir=".", mode="full", unfinished: bool = False) -> list[dict]:
     return out
 
 
+def _same_state(a: dict, b: dict) -> bool:
+    """The same verdict word, or "complex" against "oscillating" for one two-line motion: both runs
+    hold the same second line (frequency within FREQUENCY_TOLERANCE) and its shares of the first line
+    (over the regime and its halves) overlap, so that which side of the 10 % that makes "complex" a
+    run falls on depends on the window, not on the motion."""
+    if a["verdict"] == b["verdict"]:
+        return True
+    if {a["verdict"], b["verdict"]} != {"oscillating", "complex"}:
+        return False
+    lines = [r.get("second_line_hz") for r in (a, b)]
+    if any(f is None or not math.isfinite(f) for f in lines) or abs(lines[0] / lines[1] - 1) > FREQUENCY_TOLERANCE:
+        return False
+    return max(a["second_line_share_min"], b["second_line_share_min"]) <= min(
+        a["second_line_share_max"], b["second_line_share_max"])
+
+
 def _agree(a: dict, b: dict) -> bool:
-    if a["verdict"] != b["verdict"] or a["mode"] != b["mode"] or a["verdict"] == "failed":
+    if not _same_state(a, b) or a["mode"] != b["mode"] or a["verdict"] == "failed":
         return False
     if a["verdict"] == "static":
         return True
@@ -260,16 +288,22 @@ def write_json(output_dir=".", mode="full", path=None) -> Path:
 def markdown_table(records: list[dict], verdicts: dict) -> str:
     """The records as a markdown table (doc/convergence.md includes it), and each case's criterion."""
     lines = ["| case | level | tolerance | run | commit | dofs | steps | wall (s) | verdict | frequency (Hz) "
-             "| amplitude (mm) | mode | chatter from (s) | regimes |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| amplitude (mm) | mode | second line (Hz, share) | chatter from (s) | regimes |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in records:
         f = "" if r["frequency_hz"] is None else f"{r['frequency_hz']:.3f}"
         a = "" if r["amplitude_mm"] is None else f"{r['amplitude_mm']:.3f}"
+        if r.get("amplitude_sd_mm") is not None:
+            a += f" +- {r['amplitude_sd_mm']:.3f}"
+        line = ""
+        if r.get("second_line_hz") is not None:
+            line = (f"{r['second_line_hz']:.1f} ({100 * r['second_line_share_min']:.0f}-"
+                    f"{100 * r['second_line_share_max']:.0f} %)")
         onset = "" if r["chatter_onset_s"] is None else f"{r['chatter_onset_s']:.2f}"
         run = r["status"] if r["status"] != "interrupted" else f"interrupted at {r['end_time_s']:.2f} s"
         lines.append(f"| {r['case']} | {r['level']} | {r['tolerance']:g} | {run} | {r['commit']} | {r['dofs']} | "
                      f"{r['steps']} | {r['wall_s']:.0f} | {r['verdict']} | {f} | {a} | {r['mode'] or ''} | "
-                     f"{onset} | {r['regimes']} |")
+                     f"{line} | {onset} | {r['regimes']} |")
     lines.append("")
     for case, ok in verdicts.items():
         state = {True: "converged", False: "not converged", None: "not decided yet (runs missing)"}[ok]

@@ -104,6 +104,28 @@ def test_fig5_sensitivity_cases_and_episodes():
     assert sens.shadow_episodes({"timeseries": {"time": t, "absorbed_power": power}}) == 3
 
 
+def test_convergence_criterion_words_and_second_lines():
+    """Runs agree on the state when their words are equal, or when "complex" and "oscillating" are one
+    two-line motion whose second line sits about the 10 % that separates the words (the measured
+    near-threshold runs: 31.5 Hz at 7-9 % on the default mesh, 31.6 Hz at 8-25 % on the fine one)."""
+    conv = load("convergence_self_oscillation")
+    base = {"mode": 3, "frequency_hz": 88.0, "amplitude_mm": 0.25}
+    oscillating = dict(base, verdict="oscillating", second_line_hz=31.52, second_line_share_min=0.073,
+                       second_line_share_max=0.09)
+    complex_ = dict(base, verdict="complex", second_line_hz=31.60, second_line_share_min=0.081,
+                    second_line_share_max=0.247)
+    assert conv._agree(oscillating, complex_) and conv._agree(complex_, oscillating)
+    # shares that do not overlap: a weak line against a strong one is a different motion
+    assert not conv._agree(oscillating, dict(complex_, second_line_share_min=0.12))
+    # another second line, or none at all (a record without the keys: an older run's)
+    assert not conv._agree(oscillating, dict(complex_, second_line_hz=35.0))
+    assert not conv._agree(dict(base, verdict="oscillating"), complex_)
+    assert not conv._agree(dict(oscillating, verdict="static"), complex_)
+    # the numbers still have to agree
+    assert not conv._agree(oscillating, dict(complex_, amplitude_mm=0.28))
+    assert not conv._agree(oscillating, dict(complex_, mode=2))
+
+
 def test_convergence_chatter_and_accuracy_cost_studies_ci_mode(tmp_path):
     """The convergence study (three runs of 0.04 s), the chatter probes from one of its end states and
     the accuracy-cost study in their CI modes: files, records and the criterion's bookkeeping."""

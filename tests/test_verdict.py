@@ -117,6 +117,29 @@ def test_two_coexisting_frequencies_are_complex():
     assert v.secondary_frequency == pytest.approx(3.37 * F, rel=1e-3)
 
 
+def test_a_second_line_is_reported_with_its_share_per_half():
+    # 88 Hz and a non-harmonic 31.6 Hz line (the ratio of the chatter's lines) whose amplitude is 12 %
+    # of the first over the first second and 6 % over the next: the shares per half are the
+    # construction's, the whole regime's lies between (a Hann-windowed peak's amplitude is exact to
+    # ~1 % for a tone well inside a window of 30+ periods: 3 % relative tolerance, plus leakage
+    # from the step between the halves, hence 0.01 absolute)
+    f1, f2 = 88.0, 31.6
+    t = np.arange(0.0, 2.0, 1 / 4000)
+    share = np.where(t < 1.0, 0.12, 0.06)
+    y = -4e-3 + 0.25e-3 * (np.sin(2 * np.pi * f1 * t) + share * np.sin(2 * np.pi * f2 * t + 0.4))
+    v = verdict(t, y, length=L)
+    assert v.second_line == pytest.approx(f2, rel=5e-3)
+    whole, first, second = v.second_line_shares
+    assert first == pytest.approx(0.12, abs=0.01) and second == pytest.approx(0.06, abs=0.01)
+    assert second < whole < first
+    assert v.word == "oscillating" if whole < 0.1 else v.word == "complex"
+    row = v.as_row()
+    assert row["second_line_share_min"] == min(v.second_line_shares)
+    # one steady line: no second line at all
+    plain = verdict(t, -4e-3 + 0.25e-3 * np.sin(2 * np.pi * f1 * t), length=L)
+    assert plain.second_line is None and plain.second_line_shares == () and math.isnan(plain.as_row()["second_line_hz"])
+
+
 def test_too_short_record_is_undecided_with_the_time_for_enough_cycles():
     v = verdict(*record(lambda k: 1e-3 + 0 * k, 0.3), length=L)
     assert v.word == "undecided" and v.cycles == 1
