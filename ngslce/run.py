@@ -31,6 +31,7 @@ from .newton import NewtonFailure
 from .preflight import refuse_if_too_large, requirements
 from .pumping import control_lines
 from .remesh import checkpoint_data, remeshed_from_checkpoint
+from .run_totals import RunTotals
 from .scene_checks import resolution_warnings
 from .simulation import Model
 from .statics import solve_static
@@ -158,6 +159,7 @@ def _run_scene(scene, output: Path, progress: bool, restart_from, stop: StopRequ
     for warning in warnings:
         log.warning("%s", warning)
     restart = read_checkpoint(restart_from, scene) if restart_from is not None else None
+    totals = RunTotals(restart["checkpoint_attrs"] if restart is not None else None)
     model = Model(scene) if restart is None else _restart_model(scene, restart, restart_from)
     if memory_check:
         refuse_if_too_large(requirements(model))
@@ -191,7 +193,8 @@ def _run_scene(scene, output: Path, progress: bool, restart_from, stop: StopRequ
         else:
             # a restart into its own results file continues that file's VTK series
             same_file = restart is not None and Path(restart_from).resolve() == output.resolve()
-            _record_transient(results, model, outline_ref, progress, restart, stop, vtk_resume=same_file)
+            _record_transient(results, model, outline_ref, progress, restart, stop, totals,
+                              vtk_resume=same_file)
         if kind != "transient":
             _write_vtk_once(results, model)
             if scene.output.fields_every:  # the final state, at time 0 like the VTK file
@@ -208,7 +211,7 @@ def _run_scene(scene, output: Path, progress: bool, restart_from, stop: StopRequ
                  if "time" in checkpoint else "")
         results.finish("interrupted", f"interrupted by {name}{where}")
         raise
-    results.set_attrs("model", wall_time_s=time.perf_counter() - t0)
+    results.set_attrs("model", wall_time_s=totals.wall_time())  # all segments of a continued run
     results.finish("completed")
     log.info("wrote %s (%.1f s)", output, time.perf_counter() - t0)
     return output
@@ -286,7 +289,7 @@ def _store_verdict(results: ResultsFile, scene) -> None:
 
 
 def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, restart,
-                      stop: StopRequests, vtk_resume: bool = False) -> None:
+                      stop: StopRequests, totals: RunTotals, vtk_resume: bool = False) -> None:
     scene = model.scene
     solver = TransientSolver(model)
     probes = Probes(model)
@@ -320,7 +323,8 @@ def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, 
         data.update(checkpoint_data(current.model))
         for key, value in data.items():
             results.set("checkpoint", key, value)
-        results.set_attrs("checkpoint", step=state["steps"], internal_units="mm, ms, g, K")
+        results.set_attrs("checkpoint", step=state["steps"], internal_units="mm, ms, g, K",
+                          **totals.checkpoint_attrs(current))
         results.flush()
         state["written"] = _series_lengths(results)
 
@@ -386,14 +390,8 @@ def _record_transient(results: ResultsFile, model, outline_ref, progress: bool, 
         if consistent:
             write_checkpoint()
         current = state["solver"]
-        stats, newton = current.stats, current.stats.newton
-        results.set_attrs("timeseries", steps=len(stats.steps), rejected=stats.rejected,
-                          shadow_rejected=stats.shadow_rejected, remeshes=current.model.remesh_count,
-                          newton_iterations=newton.iterations, factorizations=newton.factorizations,
-                          time_residual_s=newton.time_residual, time_assembly_s=newton.time_assembly,
-                          time_factorization_s=newton.time_factorization, time_solve_s=newton.time_solve,
-                          time_shadow_s=stats.time_shadow,
-                          time_remesh_s=sum(r.seconds for r in stats.remeshes))
+        # the whole run's counters, earlier segments' included (ngslce.run_totals)
+        results.set_attrs("timeseries", remeshes=current.model.remesh_count, **totals.counters(current))
 
 
 def _initial_record():

@@ -19,7 +19,11 @@ Method
     2. A last regime of rest is "static". A record without one cycle is "static" if it did not move
        by more than 2 A_rest over its second half, else "undecided" (nothing to measure time by: the
        record's length again is asked for).
-    3. A cycling regime with a second spectral peak of at least 10 % of the first that is no harmonic
+    3. A cycling regime whose mean position over its last ``LEAVING_PERIODS`` periods has moved from
+       its mean before them by more than its amplitude is ending: "undecided" (the record stops while
+       the beam leaves the state, before a turning point shows it), with MIN_CYCLES periods of the
+       record's slowest regime as the time needed.
+       A cycling regime with a second spectral peak of at least 10 % of the first that is no harmonic
        of it (:func:`ngslce.analysis.dominant_frequencies`, :func:`ngslce.analysis.secondary_frequency`)
        over at least ``MIN_CYCLES`` cycles is "complex". A weaker second line (above the spectrum's
        5 % detection floor) is reported with its share in each half of the regime as well: a share
@@ -151,6 +155,25 @@ def _second_line(t, y, t_start: float, peaks) -> tuple[float | None, tuple[float
     return line, tuple(shares)
 
 
+#: periods at the end of a cycling regime whose mean position is compared with the rest of the regime
+LEAVING_PERIODS = 3
+
+
+def _mean_shift(t, y, t_start: float, period: float) -> float:
+    """m: the mean of ``y`` over the last LEAVING_PERIODS periods minus its mean from ``t_start`` to
+    them (time-weighted: the samples are not uniform); 0 when the regime is too short to compare."""
+    split = t[-1] - LEAVING_PERIODS * period
+    if split - t_start < LEAVING_PERIODS * period:
+        return 0.0
+
+    def mean(lo, hi):
+        keep = (t >= lo) & (t <= hi)
+        return float(np.trapezoid(y[keep], t[keep]) / (t[keep][-1] - t[keep][0])) if keep.sum() > 1 else math.nan
+
+    shift = mean(split, t[-1]) - mean(t_start, split)
+    return shift if math.isfinite(shift) else 0.0
+
+
 def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None = None,
             estimate_time: bool = True) -> Verdict:
     """Static, oscillating, complex or undecided: the verdict on the motion ``y(t)`` of a beam's tip.
@@ -223,6 +246,16 @@ def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None =
                   amplitudes=part.amplitude, periods=part.period, end_time=float(t[-1]),
                   second_line=line, second_line_shares=shares)
     n = len(part)
+    # a regime whose mean has moved by more than its swing in its last periods is ending (e.g. the beam
+    # leaving a chatter at the light axis for another large cycle, which its turning points do not
+    # show yet): no word on a state the record is leaving
+    shift = _mean_shift(t, y, last.t_start, period)
+    if abs(shift) > last.amplitude:
+        slowest = max(1 / r.frequency for r in regimes if r.kind == "cycles" and r.frequency > 0)
+        return Verdict("undecided", f"leaving its regime: the mean moved {1e3 * shift:+.3g} mm over the last "
+                       f"{LEAVING_PERIODS} periods, more than the {1e3 * last.amplitude:.3g} mm swing",
+                       secondary_frequency=secondary, needed_time=MIN_CYCLES * slowest if estimate_time else math.nan,
+                       **common)
     if secondary is not None:
         # a second frequency counts once the regime holds MIN_CYCLES of its periods too: a settling
         # mean after a change of regime also leaves a slow peak, over its first few "cycles"
@@ -260,4 +293,4 @@ def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None =
     return Verdict(word, reason, secondary_frequency=None, needed_time=needed, leaning=leaning, **common)
 
 
-__all__ = ["Verdict", "verdict", "REST_FRACTION"]
+__all__ = ["LEAVING_PERIODS", "Verdict", "verdict", "REST_FRACTION"]

@@ -11,9 +11,10 @@
 #
 # **What it shows.** Two cases of the Fig. 5 family (6 mm beam in water, light near the clamp, the
 # default Korpas-fit lambda_par(T), clamp at 8 mm): a strongly driven one ("sustained", 50,000 mW/cm^2)
-# and one nearer the onset ("near-threshold", 35,000 mW/cm^2, the demo's). Each runs 2 s at three time
-# tolerances (2e-3, 1e-3 — the default — and 5e-4) on the default mesh and at three space levels at the
-# finest tolerance, plus the finest space level at the middle tolerance. Per run: dofs, steps, wall time, the verdict of its last regime
+# and one nearer the onset ("near-threshold", 35,000 mW/cm^2, the demo's). Each runs 2 s -- on by 0.5 s
+# at a time, up to 3 s, while its verdict is "undecided" -- at three time tolerances (2e-3, 1e-3 — the
+# default — and 5e-4) on the default mesh, at four space levels at the finest tolerance, and the two
+# finest space levels at the middle tolerance. Per run: dofs, steps, wall time, the verdict of its last regime
 # (ngslce.verdict), its frequency, amplitude and mode, and the time at which a fast small motion
 # ("chatter") takes over, if it does. A case is *converged* when, at the finest tolerance, the two
 # finest space levels agree on verdict and mode with the frequency within 1 % and the amplitude within
@@ -31,6 +32,11 @@
 # | quick | 12 x 3 | 3 | 2 | 0.25 / 4 mm | 7.2k |
 # | default | 24 x 3 | 3 | 2 | 0.25 / 2.5 mm | 10.6k |
 # | fine | 36 x 4 | 3 | 3 | 0.2 / 2.5 mm | 26.3k |
+# | extra-fine | 48 x 5 | 3 | 3 | 0.1 / 2.5 mm | 37.3k |
+#
+# The extra-fine level was added when default and fine, the first ladder's two finest, agreed on the
+# chatter's frequency (< 1 %) but not on its amplitude (0.25 against 0.28 mm near the threshold): the
+# 88 Hz motion's viscous layer, sqrt(2 nu / omega) = 60 um, is thinner than their fluid elements.
 #
 # **The chatter probes.** From the end state of a run, the motion is continued for 0.3 s with fixed
 # steps (0.2, 0.1 and 0.05 ms) and with the in-step or the lagged shadow: if the fast motion's
@@ -45,8 +51,10 @@
 #
 # **Result.** See doc/convergence.md (written from doc/data/convergence.json).
 #
-# **Cost (measured).** "full": the default level 5-10 min per 2 s run, the fine level ~30-60 min, on one
-# core each; all runs ~4 h on 2 cores. "ci": ~1 min.
+# **Cost (measured, one core per run, the other core busy).** "full": per 2 s run, the default level
+# 13-67 min (more steps when the chatter takes over earlier and at tighter tolerances), the fine level
+# 58-73 min at 1e-3 and ~80 min at 5e-4; the extra-fine level ~1.5-2x the fine (estimated from its
+# dofs). Some 14 h of runs in all: they are made over several sessions (see write_json). "ci": ~1 min.
 # Run: `python studies/convergence_self_oscillation.py [--ci] [--jobs 2] [-o DIR]`.
 
 # %%
@@ -66,22 +74,29 @@ LEVELS = {
     "quick": {"beam_elements_along": 12, "fluid_h_max": 4e-3},
     "default": {},
     "fine": {"beam_elements_along": 36, "beam_elements_across": 4, "fluid_order": 3, "fluid_h_beam": 0.2e-3},
+    # the chatter's Stokes layer, sqrt(2 nu / omega) = 60 um at 88 Hz, is a quarter of the fine level's
+    # fluid elements at the beam: this level puts P3 elements of 0.1 mm there
+    "extra-fine": {"beam_elements_along": 48, "beam_elements_across": 5, "fluid_order": 3,
+                   "fluid_h_beam": 0.1e-3},
 }
 TOLERANCES = (2e-3, 1e-3, 5e-4)
 #: (level, time tolerance) of every run of a case, cheapest first: the time ladder on the default mesh,
-#: the space ladder at the finest tolerance, and the finest space level at the middle tolerance
+#: the space ladder at the finest tolerance, and the two finest space levels at the middle tolerance
 RUNS = [("default", 2e-3), ("default", 1e-3), ("default", 5e-4), ("quick", 5e-4), ("fine", 1e-3),
-        ("fine", 5e-4)]
+        ("fine", 5e-4), ("extra-fine", 1e-3), ("extra-fine", 5e-4)]
 CI = {"levels": {"coarse": {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3},
                  "quick": LEVELS["quick"]},
       "runs": [("coarse", 1e-3), ("coarse", 5e-4), ("quick", 5e-4)], "end_time": 0.04,
       "cases": {"near-threshold": CASES["near-threshold"]}}
 #: the pairs of runs that must agree: the two finest space levels at the finest tolerance, and the
 #: finest space level at the two finest tolerances
-CRITERION = {"full": [(("default", 5e-4), ("fine", 5e-4)), (("fine", 1e-3), ("fine", 5e-4))],
+CRITERION = {"full": [(("fine", 5e-4), ("extra-fine", 5e-4)), (("extra-fine", 1e-3), ("extra-fine", 5e-4))],
              "ci": [(("coarse", 5e-4), ("quick", 5e-4)), (("coarse", 1e-3), ("coarse", 5e-4))]}
 #: agreement asked of those pairs (issue 10): relative frequency, relative amplitude
 FREQUENCY_TOLERANCE, AMPLITUDE_TOLERANCE = 0.01, 0.05
+#: a run still undecided at its end goes on by EXTENSION (s) at a time, up to LONGEST (s): "at least 2 s,
+#: longer where the verdict needs it" (the fine near-threshold run at 5e-4 left its chatter at 1.96 s)
+EXTENSION, LONGEST = 0.5, 3.0
 SNAPSHOT_INTERVAL = 2e-3  # s: >= 8 snapshots per period up to ~60 Hz, for the mode of a fast motion
 
 
@@ -95,11 +110,13 @@ def run_name(case: str, level: str, tolerance: float) -> str:
     return f"{case}_{level}_tol{tolerance:g}"
 
 
-def scene(case: str, level: str, tolerance: float, mode="full"):
-    """The Fig. 5 scene at the case's intensity, the level's mesh and the tolerance (one thread)."""
+def scene(case: str, level: str, tolerance: float, mode="full", end_time: float | None = None):
+    """The Fig. 5 scene at the case's intensity, the level's mesh and the tolerance (one thread), to
+    ``end_time`` (s; default the mode's)."""
     from ngslce.scene import load_scene
 
     levels, _, end, cases = _setup(mode)
+    end = end if end_time is None else end_time
     s = load_scene(SCENE)
     # the Korpas fit itself (the intensities above are on its axis), whatever law the Fig. 5 scene ships
     s = s.with_stretch_law(kind="korpas-fit", temperature_scale=1.0)
@@ -134,9 +151,19 @@ def _run_one(args) -> str:
     case, level, tolerance, mode, output_dir = args
     from ngslce.sweep import run_or_resume
 
+    from ngslce.summary import summarize
+
     path = Path(output_dir) / f"{run_name(case, level, tolerance)}.h5"
-    run_or_resume(scene(case, level, tolerance, mode), path, anew_if_other=True)
-    return str(path)
+    end = _setup(mode)[2]
+    while True:
+        run_or_resume(scene(case, level, tolerance, mode, end), path, anew_if_other=True)
+        if mode == "ci" or not _completed(path) or end >= LONGEST - 1e-9:
+            return str(path)
+        reached = summarize(path)
+        if reached.kind != "undecided":
+            return str(path)
+        # undecided at its end: on from its checkpoint (a restart may change the end time)
+        end = min(max(end, reached.end_time) + EXTENSION, LONGEST)
 
 
 def run(mode="full", output_dir=".", jobs: int = 1, only: list[str] | None = None) -> list[Path]:
@@ -187,10 +214,13 @@ def record(path: Path, case: str, level: str, tolerance: float) -> dict:
 
     ts = res["timeseries"]
     status = _status(path)
-    # an interrupted run is analysed up to its last checkpoint; it has no totals of its own yet
-    steps = int(ts["attrs"]["steps"]) if "steps" in ts["attrs"] else len(ts["time"])
-    rejected = int(ts["attrs"]["rejected"]) if "rejected" in ts["attrs"] else int(np.sum(ts["rejected_steps"]))
-    wall = res["model"]["attrs"].get("wall_time_s", float(np.sum(ts["wall_time"])))
+    # steps and rejections from the rows (one per step after the initial one): exact for every run; the
+    # file's totals only where they cover the whole run -- a run continued before ngslce.run_totals
+    # existed holds its last segment's, and its wall time is then the steps' own sum (a lower bound:
+    # meshing, compiling and output are not in it)
+    steps, rejected = len(ts["time"]) - 1, int(np.sum(ts["rejected_steps"]))
+    whole = ts["attrs"].get("steps") == steps and "wall_time_s" in res["model"]["attrs"]
+    wall = res["model"]["attrs"]["wall_time_s"] if whole else float(np.sum(ts["wall_time"]))
     row = v.as_row() if v is not None else {}
     # the amplitude's error bar: the scatter of the per-cycle amplitudes over the last regime's second
     # half (a second line beats with the first, so single cycles differ by up to its share)

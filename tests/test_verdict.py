@@ -140,6 +140,22 @@ def test_a_second_line_is_reported_with_its_share_per_half():
     assert plain.second_line is None and plain.second_line_shares == () and math.isnan(plain.as_row()["second_line_hz"])
 
 
+def test_a_regime_the_record_is_leaving_is_undecided():
+    # a steady 88 Hz chatter of 0.25 mm whose mean starts to run away 40 ms before the record ends
+    # (by 0.8 mm, as the fine near-threshold run's at 1.96-2.0 s): its mean over the last 3 periods
+    # lies 0.46 mm from the regime's, more than the swing
+    t = np.arange(0.0, 1.0, 1 / 4000)
+    drift = np.where(t > 0.96, 20e-3 * (t - 0.96), 0.0)  # m/s: 0.8 mm over the last 40 ms
+    chatter = 0.25e-3 * np.sin(2 * np.pi * 88.0 * t)
+    v = verdict(t, -4e-3 + chatter + drift, length=L)
+    assert v.word == "undecided" and v.reason.startswith("leaving its regime")
+    assert v.needed_time == pytest.approx(6 / 88.0, rel=0.05)  # MIN_CYCLES of the only regime's period
+    # the same record without the runaway is a decided limit cycle; so is one whose mean moves by
+    # less than the swing
+    assert verdict(t, -4e-3 + chatter, length=L).word == "oscillating"
+    assert verdict(t, -4e-3 + chatter + 0.2 * drift, length=L).word == "oscillating"
+
+
 def test_too_short_record_is_undecided_with_the_time_for_enough_cycles():
     v = verdict(*record(lambda k: 1e-3 + 0 * k, 0.3), length=L)
     assert v.word == "undecided" and v.cycles == 1
