@@ -138,6 +138,8 @@ class StateTransfer:
                 self.old_idx.extend(o_off + i for i in o)
                 self.new_idx.extend(n_off + i for i in n)
         self.old_idx, self.new_idx = np.array(self.old_idx), np.array(self.new_idx)
+        fixed = np.flatnonzero(~np.array(list(new.product.space.FreeDofs()), dtype=bool))
+        self.fixed_water = np.setdiff1d(fixed, self.new_idx)
         # the displacement's vertex dofs on the beam's nodes (re-based to 0 on the new reference)
         d = new.product.space.components[new.product.index["d"]]
         start = new.product.dof_range("d").start
@@ -173,6 +175,10 @@ class StateTransfer:
             target = self.new.product.component(new_gf, name)
             target.Set(self.moved_product.component(old_gf, name), definedon=fluid)
         data, old = new_gf.vec.FV().NumPy(), old_vec.FV().NumPy()
+        # the water's Dirichlet dofs (tank walls and top) hold no projected value: their boundary data
+        # are homogeneous, or written by the model's set_time (an inflow) -- a projected rate there
+        # would drift the walls (see TransientSolver._predict)
+        data[self.fixed_water] = 0.0
         data[self.new_idx] = old[self.old_idx]  # the beam's (and the interface's) dofs, exactly
         if kind == "state":
             data[self.beam_vertex_d] = 0.0  # d_new = d_old + x_old - x_new vanishes at the nodes

@@ -143,6 +143,8 @@ class TransientSolver:
         self._outline_prev = None  # the beam outline at U_n (mm), for the in-step shadow
         self.closing = False  # the step to come ends a stretch of integration (may be below dt_min)
         self._measured = self._measured_dofs()
+        #: the product space's Dirichlet (non-free) dofs
+        self._fixed = np.flatnonzero(~np.array(list(model.product.space.FreeDofs()), dtype=bool))
         # a field's size is measured from the material configuration: after a remesh d starts from the
         # current reference, and its (much smaller) remainder would tighten the tolerance on d
         self._size_offset = {"d": model.reference_shift()}
@@ -170,10 +172,12 @@ class TransientSolver:
         a displacement whose error is measured; their stiff, damped high modes would otherwise dictate
         the step), fields the model names as unmeasured (the shared velocity v with a fluid), and the
         mesh equation's rows (the water's interior d follows the interface algebraically; it is not a
-        physical unknown).
+        physical unknown), and Dirichlet dofs.
         """
         product, rows = self.model.product, self.model.static_rows
         mesh_rows = set() if rows is None else {i for i in range(len(rows)) if rows[i]}
+        free = product.space.FreeDofs()
+        mesh_rows |= {i for i in range(len(free)) if not free[i]}  # Dirichlet dofs: no error of their own
         out = {}
         for name, order in self.view.orders.items():
             if order == 0 or name.endswith(COMPANION_SUFFIX) or name in self.model.unmeasured_fields:
@@ -262,6 +266,12 @@ class TransientSolver:
             if order == 0:
                 rng = self.model.product.dof_range(name)
                 state.vec[rng] = h.state.vec[rng]
+        # Dirichlet dofs keep U_n (a model with time-dependent boundary data writes them in set_time,
+        # after this): Newton never updates them, so a rate left on them (a remesh projects the water's
+        # rates onto the new walls) would move walls and clamp at every step -- on the fine level the
+        # tank's bottom drifted at ~2 mm/ms and forced a remesh every few steps
+        values = state.vec.FV().NumPy()
+        values[self._fixed] = h.state.vec.FV().NumPy()[self._fixed]
 
     def _extrapolate(self, dt: float, out) -> None:
         """``out`` = the explicit second-order predictor of U_{n+1} from the last two rates."""

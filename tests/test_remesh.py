@@ -188,6 +188,21 @@ def test_a_remesh_in_mid_run_changes_the_tip_less_than_the_time_step_does():
     assert remesh_change < 0.5 * time_error
 
 
+def test_walls_and_clamp_stay_put_across_a_remesh():
+    """After a remesh the Dirichlet dofs (walls, top, clamp) keep their homogeneous values and carry no
+    rate: before, the remesh projected the water's rates onto the new walls and the predictor moved
+    them every step (on the fine convergence level the tank's bottom drifted by 0.1 mm per 0.15 ms
+    step, 8 mm below the beam, until the mesh inverted)."""
+    dt, steps = 5e-4, 10
+    _, solver = tip_after(lit_scene(dt, steps), remesh_at=dt * 3)
+    fixed = solver._fixed
+    assert len(fixed) > 0 and solver.model.remesh_count == 1
+    state = solver.model.state.vec.FV().NumPy()
+    # 7 steps after the remesh: exact zeros (no solve touches these dofs, so no round-off either)
+    assert np.abs(state[fixed]).max() == 0.0
+    assert np.abs(solver.history.rate.vec.FV().NumPy()[fixed]).max() == 0.0
+
+
 def test_a_run_that_needs_several_remeshes_completes(tmp_path):
     """A demanding threshold (0.985) forces a remesh every few steps; the run completes, records each
     remesh, and its results file can be restarted on the last mesh."""

@@ -155,8 +155,12 @@ class MeshMotion:
         return self.weight * s * ng.InnerProduct(P, ng.Grad(psi)) * ng.dx(self.region, bonus_intorder=self.bonus_intorder)
 
     def mesh_dofs(self, product, solid_region: str = BEAM) -> ng.BitArray:
-        """The d dofs of the fluid's interior (not shared with a solid element): the mesh equation's rows."""
+        """The free d dofs of the fluid's interior (not shared with a solid element, not on the tank's
+        walls or top): the mesh equation's rows. The walls' d is Dirichlet data: with their dofs among
+        these rows, the lift and relaxation after a remesh (ngslce.remesh), which solve on these rows
+        alone, moved the walls."""
         space, comp = product.space, product.index[self.displacement]
+        free = space.FreeDofs()
         offset = product.dof_range(self.displacement).start
         sub = space.components[comp]
         mask = ng.BitArray(space.ndof)
@@ -169,7 +173,7 @@ class MeshMotion:
         for el in mesh.Elements(ng.VOL):
             if el.mat == self.region:
                 for dof in sub.GetDofNrs(el):
-                    if dof >= 0 and dof not in solid:
+                    if dof >= 0 and dof not in solid and free[offset + dof]:
                         mask.Set(offset + dof)
         return mask
 
