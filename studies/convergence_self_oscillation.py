@@ -94,6 +94,9 @@ CRITERION = {"full": [(("fine", 5e-4), ("extra-fine", 5e-4)), (("extra-fine", 1e
              "ci": [(("coarse", 5e-4), ("quick", 5e-4)), (("coarse", 1e-3), ("coarse", 5e-4))]}
 #: agreement asked of those pairs (issue 10): relative frequency, relative amplitude
 FREQUENCY_TOLERANCE, AMPLITUDE_TOLERANCE = 0.01, 0.05
+#: records dropped from doc/data/convergence.json, (case, level, tolerance, commit): runs that remeshed
+#: before 955ab82, when a remesh left the tank's walls drifting (doc/convergence.md)
+WITHDRAWN = {("near-threshold", "fine", 1e-3, "d880fb8")}
 #: a run still undecided at its end goes on by EXTENSION (s) at a time, up to LONGEST (s): "at least 2 s,
 #: longer where the verdict needs it" (the fine near-threshold run at 5e-4 left its chatter at 1.96 s)
 EXTENSION, LONGEST = 0.5, 3.0
@@ -301,7 +304,8 @@ def write_json(output_dir=".", mode="full", path=None) -> Path:
     records = table(output_dir, mode, unfinished=True)
     if path.exists():
         fresh = {key(r) for r in records}
-        kept = [r for r in json.loads(path.read_text()) if key(r) not in fresh]
+        kept = [r for r in json.loads(path.read_text())
+                if key(r) not in fresh and (*key(r), r.get("commit")) not in WITHDRAWN]
         order = {k: i for i, k in enumerate((c, lv, t) for c in cases for lv, t in runs)}
         records = sorted(records + kept, key=lambda r: order.get(key(r), len(order)))
     verdicts = {case: converged(records, case, mode) for case in cases}
