@@ -190,13 +190,15 @@ def test_restart_continues_the_run_exactly(tmp_path, monkeypatch):
     # adaptive step sizes inherit through their error estimates (measured: 4e-9)
     np.testing.assert_allclose(part["time"], full["time"], rtol=1e-6)
     np.testing.assert_allclose(part["tip_displacement"], full["tip_displacement"], rtol=1e-6, atol=1e-12)
-    # the totals are the run's, not the last segment's: the interrupted run's steps since its last
-    # checkpoint (23 - 20 = 3) are done again, so the steps agree exactly and the attempts within the
-    # repeated steps' few Newton iterations
+    # the totals are the run's, not the last segment's: steps and rejections as the rows count them, and
+    # at least the accepted steps' Newton iterations (the total adds rejected attempts'; a restart
+    # refactorises, so it need not equal the uninterrupted run's); the last segment alone would lack
+    # the first 20 steps'
     counted, fresh = part["attrs"], full["attrs"]
     assert counted["steps"] == fresh["steps"] == len(full["time"]) - 1
     assert counted["rejected"] == int(np.sum(part["rejected_steps"]))
-    assert abs(counted["newton_iterations"] - fresh["newton_iterations"]) <= 10
+    assert counted["newton_iterations"] >= int(np.sum(part["newton_iterations"]))
+    assert fresh["newton_iterations"] >= int(np.sum(full["newton_iterations"]))
 
 
 def test_restart_refuses_a_different_scene(tmp_path):

@@ -65,7 +65,7 @@ def test_rejects_bad_parameters():
         MeshMotion(weight=0.0)
 
 
-def test_mesh_rows_exclude_every_beam_dof():
+def test_mesh_rows_exclude_every_beam_dof_and_the_walls():
     model = Model(bent_scene(fluid=True))
     rows, product = model.static_rows, model.product
     d = product.space.components[product.index["d"]]
@@ -73,7 +73,12 @@ def test_mesh_rows_exclude_every_beam_dof():
     beam = {start + k for el in model.mesh.Elements(ng.VOL) if el.mat == "beam" for k in d.GetDofNrs(el)}
     fluid = {start + k for el in model.mesh.Elements(ng.VOL) if el.mat == "fluid" for k in d.GetDofNrs(el)}
     kept = {i for i in range(product.space.ndof) if rows[i]}
-    assert kept == fluid - beam
+    free = product.space.FreeDofs()
+    walls = {i for i in fluid - beam if not free[i]}
+    # the walls' and top's d is Dirichlet data: solved on as mesh rows (the lift and relaxation after
+    # a remesh solve on these rows alone), the walls moved
+    assert len(walls) > 0
+    assert kept == fluid - beam - walls
     assert len(beam & fluid) > 0  # the interface dofs exist and are left to the beam
 
 
