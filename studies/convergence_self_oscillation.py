@@ -12,7 +12,7 @@
 # **What it shows.** Two cases of the Fig. 5 family (6 mm beam in water, light near the clamp, the
 # default Korpas-fit lambda_par(T), clamp at 8 mm): a strongly driven one ("sustained", 50,000 mW/cm^2)
 # and one nearer the onset ("near-threshold", 35,000 mW/cm^2, the demo's). Each runs 2 s -- on by 0.5 s
-# at a time, up to 3 s, while its verdict is "undecided" -- at three time tolerances (2e-3, 1e-3 — the
+# at a time, up to 3 s, while its verdict is "undecided" or its last regime younger than 0.5 s -- at three time tolerances (2e-3, 1e-3 — the
 # default — and 5e-4) on the default mesh, at four space levels at the finest tolerance, and the two
 # finest space levels at the middle tolerance. Per run: dofs, steps, wall time, the verdict of its last regime
 # (ngslce.verdict), its frequency, amplitude and mode, and the time at which a fast small motion
@@ -100,6 +100,9 @@ WITHDRAWN = {("near-threshold", "fine", 1e-3, "d880fb8")}
 #: a run still undecided at its end goes on by EXTENSION (s) at a time, up to LONGEST (s): "at least 2 s,
 #: longer where the verdict needs it" (the fine near-threshold run at 5e-4 left its chatter at 1.96 s)
 EXTENSION, LONGEST = 0.5, 3.0
+#: s: a last regime younger than this is run on too: in the first ~0.3 s after the chatter's onset its
+#: second line's share fell from 25 % to 8 % (a fine run), the word "complex" came from that transient
+YOUNGEST = 0.5
 SNAPSHOT_INTERVAL = 2e-3  # s: >= 8 snapshots per period up to ~60 Hz, for the mode of a fast motion
 
 
@@ -163,9 +166,11 @@ def _run_one(args) -> str:
         if mode == "ci" or not _completed(path) or end >= LONGEST - 1e-9:
             return str(path)
         reached = summarize(path)
-        if reached.kind != "undecided":
+        last = reached.verdict.regimes[-1]
+        if reached.kind != "undecided" and reached.end_time - last.t_start >= YOUNGEST:
             return str(path)
-        # undecided at its end: on from its checkpoint (a restart may change the end time)
+        # undecided, or judged on a regime younger than YOUNGEST, at its end: on from its checkpoint
+        # (a restart may change the end time)
         end = min(max(end, reached.end_time) + EXTENSION, LONGEST)
 
 
