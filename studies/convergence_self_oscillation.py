@@ -12,10 +12,11 @@
 # **What it shows.** Two cases of the Fig. 5 family (6 mm beam in water, light near the clamp, the
 # default Korpas-fit lambda_par(T), clamp at 8 mm): a strongly driven one ("sustained", 50,000 mW/cm^2)
 # and one nearer the onset ("near-threshold", 35,000 mW/cm^2, the demo's). Each runs 2 s -- on by 0.5 s
-# at a time, up to 3 s, while its verdict is "undecided" or its last regime younger than 0.5 s -- at three time tolerances (2e-3, 1e-3 — the
-# default — and 5e-4) on the default mesh, at four space levels at the finest tolerance, and the two
-# finest space levels at the middle tolerance. Per run: dofs, steps, wall time, the verdict of its last regime
-# (ngslce.verdict), its frequency, amplitude and mode, and the time at which a fast small motion
+# at a time, up to 3 s, while its verdict is "undecided" or its last regime younger than 0.5 s -- at
+# three time tolerances (2e-3, 1e-3 — the default — and 5e-4) on the default mesh, at four space
+# levels at the finest tolerance, and the two finest space levels at the middle tolerance. Per run:
+# dofs, steps, wall time, the verdict of its last regime (ngslce.verdict), its frequency, amplitude
+# and mode, and the time at which a fast small motion
 # ("chatter") takes over, if it does. A case is *converged* when, at the finest tolerance, the two
 # finest space levels agree on verdict and mode with the frequency within 1 % and the amplitude within
 # 5 %, and the finest space level agrees likewise across the two finest tolerances. "Agree on
