@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
 import ngsolve as ng
 
 SPACES = {"vector-h1": ng.VectorH1, "h1": ng.H1}
@@ -72,6 +73,11 @@ class ProductSpace:
     def dof_range(self, name: str):
         """The global dof range of field ``name`` (an ngsolve IntRange)."""
         return self.space.Range(self.index[name])
+
+    def fixed_dofs(self) -> np.ndarray:
+        """Indices of the dofs that are not free: Dirichlet dofs and dofs of no element. Newton never
+        updates them; their values are boundary data."""
+        return np.flatnonzero(~np.array(list(self.space.FreeDofs()), dtype=bool))
 
 
 def merge_requests(requests: list[FieldRequest]) -> dict[str, FieldRequest]:

@@ -138,8 +138,7 @@ class StateTransfer:
                 self.old_idx.extend(o_off + i for i in o)
                 self.new_idx.extend(n_off + i for i in n)
         self.old_idx, self.new_idx = np.array(self.old_idx), np.array(self.new_idx)
-        fixed = np.flatnonzero(~np.array(list(new.product.space.FreeDofs()), dtype=bool))
-        self.fixed_water = np.setdiff1d(fixed, self.new_idx)
+        self.fixed_water = np.setdiff1d(new.product.fixed_dofs(), self.new_idx)
         # the displacement's vertex dofs on the beam's nodes (re-based to 0 on the new reference)
         d = new.product.space.components[new.product.index["d"]]
         start = new.product.dof_range("d").start

@@ -144,7 +144,7 @@ class TransientSolver:
         self.closing = False  # the step to come ends a stretch of integration (may be below dt_min)
         self._measured = self._measured_dofs()
         #: the product space's Dirichlet (non-free) dofs
-        self._fixed = np.flatnonzero(~np.array(list(model.product.space.FreeDofs()), dtype=bool))
+        self._fixed = model.product.fixed_dofs()
         # a field's size is measured from the material configuration: after a remesh d starts from the
         # current reference, and its (much smaller) remainder would tighten the tolerance on d
         self._size_offset = {"d": model.reference_shift()}
@@ -176,8 +176,7 @@ class TransientSolver:
         """
         product, rows = self.model.product, self.model.static_rows
         mesh_rows = set() if rows is None else {i for i in range(len(rows)) if rows[i]}
-        free = product.space.FreeDofs()
-        mesh_rows |= {i for i in range(len(free)) if not free[i]}  # Dirichlet dofs: no error of their own
+        mesh_rows |= set(product.fixed_dofs().tolist())  # Dirichlet dofs: no error of their own
         out = {}
         for name, order in self.view.orders.items():
             if order == 0 or name.endswith(COMPANION_SUFFIX) or name in self.model.unmeasured_fields:
