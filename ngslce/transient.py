@@ -175,14 +175,14 @@ class TransientSolver:
         physical unknown), and Dirichlet dofs.
         """
         product, rows = self.model.product, self.model.static_rows
-        mesh_rows = set() if rows is None else {i for i in range(len(rows)) if rows[i]}
-        mesh_rows |= set(product.fixed_dofs().tolist())  # Dirichlet dofs: no error of their own
+        excluded = set() if rows is None else {i for i in range(len(rows)) if rows[i]}
+        excluded |= set(product.fixed_dofs().tolist())  # Dirichlet dofs: no error of their own
         out = {}
         for name, order in self.view.orders.items():
             if order == 0 or name.endswith(COMPANION_SUFFIX) or name in self.model.unmeasured_fields:
                 continue
             rng = product.dof_range(name)
-            idx = np.array([i for i in range(rng.start, rng.stop) if i not in mesh_rows], dtype=np.int64)
+            idx = np.array([i for i in range(rng.start, rng.stop) if i not in excluded], dtype=np.int64)
             if len(idx):
                 out[name] = idx
         return out
