@@ -68,3 +68,40 @@ class SteppedModel(Protocol):
     def reference_shift(self) -> float:
         """How far (mm) the computational reference has moved from the material one (0 before a
         remesh): the size of the displacement d is measured from the material configuration."""
+
+
+@runtime_checkable
+class StepNonlinearSolver(Protocol):
+    """The nonlinear solver a :class:`~ngslce.transient.TransientSolver` drives each step
+    (:class:`~ngslce.newton.NewtonSolver`; a benchmark may put another one in its place).
+
+    Attributes
+    ----------
+    form
+        The residual form (Apply, AssembleLinearization).
+    total : ngslce.newton.NewtonStats
+        The work of all solves.
+    krylov : object or None
+        The GMRES stepper on a kept factorisation, or None: the stepper then keeps a factorisation
+        only within the chord iteration's step-size band.
+    slow_contraction : float
+        The residual ratio above which the solver refreshes a reused Jacobian (sets that band).
+    stale_dt : bool
+        Set by the stepper when the kept factorisation was made at another step size.
+    """
+
+    form: Any
+    total: Any
+    krylov: Any
+    slow_contraction: float
+    stale_dt: bool
+
+    def solve(self, gf: ng.GridFunction, label: str = "", reference_norm: float = 0.0,
+              update_tolerance: dict[str, float] | None = None) -> Any:
+        """Iterate on ``gf`` until converged; returns the solve's NewtonStats, raises NewtonFailure."""
+
+    def invalidate(self) -> None:
+        """Forget the factorised Jacobian."""
+
+    def forget_contraction(self) -> None:
+        """Keep the Jacobian but not its measured contraction rate."""

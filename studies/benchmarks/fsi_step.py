@@ -46,6 +46,7 @@ import numpy as np
 import ngsolve as ng
 from ngsolve.solvers import Newton
 
+from ngslce.contracts import StepNonlinearSolver
 from ngslce.linalg import available_solvers
 from ngslce.newton import NewtonStats
 from ngslce.scene import load_scene
@@ -58,20 +59,23 @@ FLOOR_SAMPLES = 3  # of the floor's two operations after each step (median over 
 
 
 class PlainNewton:
-    """``ngsolve.solvers.Newton`` behind the interface the time loop uses (solve, invalidate, total)."""
+    """``ngsolve.solvers.Newton`` behind the interface the time loop uses
+    (:class:`ngslce.contracts.StepNonlinearSolver`)."""
 
     slow_contraction = 0.25  # read by the time loop's Jacobian-keeping rule; irrelevant here
+    krylov = None  # no kept factorisation to precondition with
 
     def __init__(self, form, product, maxerr: float, inverse: str = "umfpack"):
         self.form, self.freedofs, self.maxerr, self.inverse = form, product.space.FreeDofs(), maxerr, inverse
         self.total = NewtonStats()
+        self.stale_dt = False
 
     def invalidate(self) -> None:
         pass  # it refactorises every iteration anyway
 
     forget_contraction = invalidate
 
-    def solve(self, gf, label: str = "", update_tolerance=None) -> NewtonStats:
+    def solve(self, gf, label: str = "", reference_norm: float = 0.0, update_tolerance=None) -> NewtonStats:
         t0 = time.perf_counter()
         status, iterations = Newton(self.form, gf, freedofs=self.freedofs, maxit=25, maxerr=self.maxerr,
                                     inverse=self.inverse, printing=False)
@@ -93,6 +97,8 @@ class Run:
         self.solver = TransientSolver(self.model)
         if plain:
             self.solver.newton = PlainNewton(self.solver.newton.form, self.model.product, maxerr=1e-12)
+            if not isinstance(self.solver.newton, StepNonlinearSolver):
+                raise TypeError("PlainNewton lacks members of ngslce.contracts.StepNonlinearSolver")
         self.solver.initialize()
         self.wall = 0.0
 
@@ -198,8 +204,8 @@ def main(argv=None) -> None:
           f"{solve_time:.4f} s = {cost:.4f} s; ngslce's step / floor: {fast_wall / args.steps / cost:.2f}x "
           f"(target <= 3), {later}")
     residual_plain, solve_plain = floor_uncompiled.times()
-    print(f"uncompiled forms (solver.compile = 'plain'{'' if runs['ngslce'].model.compiled else '; NOTE: the '
-          'ngslce path could not compile either'}): residual {residual_plain:.4f} s + back-substitution "
+    note = "" if runs["ngslce"].model.compiled else "; NOTE: the ngslce path could not compile either"
+    print(f"uncompiled forms (solver.compile = 'plain'{note}): residual {residual_plain:.4f} s + back-substitution "
           f"{solve_plain:.4f} s; its step {runs['uncompiled'].wall / args.steps:.3f} s")
     print(f"floor ratio uncompiled / compiled: {(residual_plain + solve_plain) / cost:.2f}x "
           f"(residual alone {residual_plain / residual_time:.2f}x)")

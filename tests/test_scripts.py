@@ -1,0 +1,54 @@
+"""The study and benchmark scripts stay runnable: they are not imported by the rest of the suite.
+
+A syntax error that only Python >= 3.12 accepts (a line break inside an f-string's braces) and a
+stand-in solver missing members the stepper had come to need both broke studies/benchmarks/fsi_step.py
+unnoticed; these checks cost well under a second.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import py_compile
+import types
+from pathlib import Path
+
+import ngsolve as ng
+import pytest
+from netgen.geom2d import unit_square
+
+from ngslce.contracts import StepNonlinearSolver
+from ngslce.newton import NewtonSolver
+
+STUDIES = Path(__file__).resolve().parents[1] / "studies"
+
+
+@pytest.mark.parametrize("script", sorted(STUDIES.rglob("*.py")), ids=lambda p: str(p.relative_to(STUDIES)))
+def test_script_compiles(script, tmp_path):
+    py_compile.compile(str(script), cfile=str(tmp_path / "out.pyc"), doraise=True)
+
+
+def _small_form():
+    mesh = ng.Mesh(unit_square.GenerateMesh(maxh=0.5))
+    space = ng.H1(mesh, order=1, dirichlet=".*")
+    u, v = space.TnT()
+    form = ng.BilinearForm(space)
+    form += (ng.grad(u) * ng.grad(v) + u ** 3 * v - v) * ng.dx
+    return form, space
+
+
+def test_fsi_step_plain_newton_meets_the_stepper_contract():
+    spec = importlib.util.spec_from_file_location("fsi_step", STUDIES / "benchmarks" / "fsi_step.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    form, space = _small_form()
+    plain = module.PlainNewton(form, types.SimpleNamespace(space=space), maxerr=1e-12)
+    assert isinstance(plain, StepNonlinearSolver)
+    gf = ng.GridFunction(space)
+    stats = plain.solve(gf, label="test", reference_norm=0.0, update_tolerance=None)
+    assert stats.converged and stats.iterations >= 1
+
+
+def test_newton_solver_meets_the_stepper_contract():
+    form, space = _small_form()
+    product = types.SimpleNamespace(space=space, requests={})
+    assert isinstance(NewtonSolver(form, product, "umfpack"), StepNonlinearSolver)
