@@ -5,7 +5,8 @@ at 35,000 mW/cm^2, which shadows itself every cycle, integrated for ``--end`` se
 in ``--configs`` (default: the shipped one, and the one before GMRES reuse and compiled integrands:
 ``krylov_iterations = 0``, ``compile = "plain"``), one after the other in this process. For each it prints
 steps, rejected steps, factorisations, GMRES iterations, wall time, the split of the wall time
-(residuals, assembly, factorisation, back-substitutions, shadow, other), peak memory, the tip at the end,
+(residuals, assembly, factorisation, back-substitutions, shadow, other), how much of the GMRES and
+factorisation work follows a change of the step size, peak memory, the tip at the end,
 and the floor of a step: one residual evaluation plus one back-substitution with the final
 factorisation, timed on the final state (median of 20). Targets (issue 11): a step <= 4x its floor over
 the whole run, rejected steps <= 10 % of accepted, the quick-level 2 s run <= 120 s. The answers must not
@@ -94,16 +95,23 @@ def run(config: str, end: float, threads: int) -> dict:
     solver = TransientSolver(Model(scene))
     solver.initialize()
     build = time.perf_counter() - t_build
-    times, tips = [], []
+    times, tips, work = [], [], []
+    newton = solver.stats.newton
+    seen = {"krylov": 0, "factorizations": 0}
 
     def observer(s, record):
         times.append(s.time * 1e-3)
         tips.append(s.model.tip_displacement()[1])
+        # per accepted step (its rejected attempts included): dt, GMRES iterations, factorisations
+        work.append((record.dt, newton.krylov_iterations - seen["krylov"],
+                     newton.factorizations - seen["factorizations"]))
+        seen.update(krylov=newton.krylov_iterations, factorizations=newton.factorizations)
 
     t0 = time.perf_counter()
     solver = advance(solver, end * 1e3, observer)
     wall = time.perf_counter() - t0
     stats, newton = solver.stats, solver.stats.newton
+    causes = dt_change_accounting(np.array(work))
     residual, solve = floor_of(solver)
     steps = len(stats.steps)
     split = {"residuals": newton.time_residual, "assembly": newton.time_assembly,
@@ -119,7 +127,24 @@ def run(config: str, end: float, threads: int) -> dict:
             "solve": solve, "dofs": solver.model.product.space.ndof, "tip": solver.model.tip_displacement(),
             "frequency": float(peaks.frequencies[0]) if peaks.frequencies.size else float("nan"),
             "amplitude": float(peaks.amplitudes[0]) if peaks.amplitudes.size else float("nan"),
-            "memory_gb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6}
+            "memory_gb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6, "causes": causes}
+
+
+def dt_change_accounting(work: np.ndarray) -> dict:
+    """How much of the GMRES and factorisation work follows a change of step size.
+
+    ``work`` rows: (dt, GMRES iterations, factorisations) per accepted step. A step whose dt differs
+    from the previous one's solves on a factorisation of another dt (GMRES, if enabled); the next
+    step, if it keeps that dt, refactorises (ngslce.transient). So GMRES iterations are split by
+    "on a step with a new dt" and factorisations by "on the step after one".
+    """
+    dt, krylov, factorizations = work.T
+    changed = np.r_[False, dt[1:] != dt[:-1]]
+    after = np.r_[False, changed[:-1]] & ~changed
+    return {"steps": int(dt.size), "dt_changes": int(changed.sum()),
+            "krylov_on_new_dt": int(krylov[changed].sum()), "krylov_other": int(krylov[~changed].sum()),
+            "factorizations_after_new_dt": int(factorizations[after].sum()),
+            "factorizations_other": int(factorizations[~after].sum())}
 
 
 def report(r: dict) -> None:
@@ -135,6 +160,14 @@ def report(r: dict) -> None:
           f"{1e3 * r['solve']:.1f}); step / floor {per_step / r['floor']:.1f}x; peak RSS {r['memory_gb']:.2f} GB")
     print(f"  tip at the end ({r['tip'][0]:.4f}, {r['tip'][1]:.4f}) mm; second half: {r['frequency']:.3f} Hz, "
           f"{1e3 * r['amplitude']:.3f} um")
+    c = r["causes"]
+    print(f"  dt changed in {c['dt_changes']} of {c['steps']} steps; GMRES iterations on those steps "
+          f"{c['krylov_on_new_dt']}, on others {c['krylov_other']}; factorisations on the step after a "
+          f"change {c['factorizations_after_new_dt']}, others {c['factorizations_other']}")
+    units = {"residuals": r["residual"], "back-substitution": r["solve"]}
+    spent = ", ".join(f"{k} {r['split'][k] / r['steps'] / t:.1f}" for k, t in units.items())
+    refresh = (r["split"]["assembly"] + r["split"]["factorisation"]) / r["steps"] / r["floor"]
+    print(f"  per step: {spent} (in units of one such operation), refreshes {refresh:.1f} floors")
 
 
 def main() -> None:
