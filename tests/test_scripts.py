@@ -13,6 +13,7 @@ import types
 from pathlib import Path
 
 import ngsolve as ng
+import numpy as np
 import pytest
 from netgen.geom2d import unit_square
 
@@ -52,3 +53,15 @@ def test_newton_solver_meets_the_stepper_contract():
     form, space = _small_form()
     product = types.SimpleNamespace(space=space, requests={})
     assert isinstance(NewtonSolver(form, product, "umfpack"), StepNonlinearSolver)
+
+
+def test_oscillation_cost_splits_work_by_step_size_changes():
+    spec = importlib.util.spec_from_file_location("oscillation_cost",
+                                                  STUDIES / "benchmarks" / "oscillation_cost.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    # dt changes at steps 2 and 5; the step after the first change refactorises
+    work = np.array([(1.0, 0, 0), (1.0, 0, 0), (2.0, 5, 0), (2.0, 1, 1), (2.0, 0, 0), (1.0, 3, 0)])
+    assert module.dt_change_accounting(work) == {
+        "steps": 6, "dt_changes": 2, "krylov_on_new_dt": 8, "krylov_other": 1,
+        "factorizations_after_new_dt": 1, "factorizations_other": 0}
