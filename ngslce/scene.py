@@ -19,6 +19,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
+from .resolution import RESOLUTION_LEVELS, expand_level
 from .scene_checks import check_across_tables
 from .scene_light import LightSource, sources_reference, with_sources
 from .scene_run import Analysis, Diagnostics, Output, Solver, TimeStepping
@@ -78,6 +79,9 @@ class MeshOptions:
     fluid_h_max: float = parameter(2.5e-3, "m", "largest fluid element size (at the walls)", gt=0)
     fluid_grading: float = parameter(0.3, "-", "Netgen mesh grading of the fluid (small = slow growth)",
                                      gt=0, le=1)
+    level: str | None = parameter(None, "-", "a named resolution (ngslce.resolution: its values first, the "
+                                  "fields given beside it on top; unset: the defaults, the 'default' level)",
+                                  choices=tuple(RESOLUTION_LEVELS))
 
 
 @dataclass(frozen=True)
@@ -292,6 +296,11 @@ class Scene:
         check_across_tables(new)
         return new
 
+    def at_resolution(self, level: str, **overrides) -> "Scene":
+        """A copy whose ``[mesh]`` is the named level with ``overrides`` on top (the other mesh fields at
+        their defaults), as the TOML table ``level = ...`` with those keys gives; checked again."""
+        return self.replace(mesh=build_section(MeshOptions, expand_level({"level": level, **overrides}), "mesh"))
+
     def with_stretch_law(self, **fields) -> "Scene":
         """A copy with fields of ``solid.stretch_law`` replaced (e.g. ``kind="korpas-fit"``), checked again."""
         law = dataclasses.replace(self.solid.stretch_law, **fields)
@@ -338,7 +347,7 @@ def scene_from_dict(data: dict, source: str = "") -> Scene:
             solid = build_section(Solid, table, "solid")
             kwargs[path] = dataclasses.replace(solid, stretch_law=law)
         else:
-            kwargs[path] = build_section(cls, table, path)
+            kwargs[path] = build_section(cls, expand_level(table) if path == "mesh" else table, path)
     for path, cls in PHYSICS_SECTIONS.items():
         kwargs[path] = _optional_section(cls, data.get(path), path)
     if kwargs["fluid"] is not None and kwargs["mesh_motion"] is None and "mesh_motion" not in data:

@@ -63,7 +63,12 @@ def _changed(section) -> dict:
     physics table that is on is kept even when all its fields are defaults (it switches the physics
     on). Only changed fields: several fields may be given only together with others (a field not used
     by a law's kind, vtk_subdivision without vtk)."""
+    from .resolution import RESOLUTION_LEVELS
+
     out = {}
+    # a [mesh] at a named level is written against that level's values: a field set back to its
+    # default beside the level must be written, or reading the file would give the level's value
+    level_values = RESOLUTION_LEVELS.get(getattr(section, "level", None), {})
     for f in dataclasses.fields(section):
         value = getattr(section, f.name)
         if f.name == "source":
@@ -76,6 +81,7 @@ def _changed(section) -> dict:
             continue
         default = (f.default if f.default is not dataclasses.MISSING
                    else f.default_factory() if f.default_factory is not dataclasses.MISSING else None)
+        default = level_values.get(f.name, default)
         if value != default:
             out[f.name] = list(value) if isinstance(value, tuple) else value
     return out

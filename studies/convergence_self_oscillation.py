@@ -68,18 +68,16 @@ import math
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+from ngslce.resolution import RESOLUTION_LEVELS
+
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
 CASES = {"sustained": 5.0e5, "near-threshold": 3.5e5}  # peak intensity, W/m^2
-LEVELS = {
-    "quick": {"beam_elements_along": 12, "fluid_h_max": 4e-3},
-    "default": {},
-    "fine": {"beam_elements_along": 36, "beam_elements_across": 4, "fluid_order": 3, "fluid_h_beam": 0.2e-3},
-    # a check beyond the criterion: the chatter's Stokes layer, sqrt(2 nu / omega) = 60 um at 88 Hz,
-    # is a quarter of the fine level's fluid elements at the beam; this level puts P3 of 0.1 mm there
-    "extra-fine": {"beam_elements_along": 48, "beam_elements_across": 5, "fluid_order": 3,
-                   "fluid_h_beam": 0.1e-3},
-}
+#: the space levels are the named resolutions a scene can ask for ([mesh] level); the extra-fine one is
+#: a check beyond the criterion: the chatter's Stokes layer, sqrt(2 nu / omega) = 60 um at 88 Hz, is a
+#: quarter of the fine level's fluid elements at the beam, and it puts P3 of 0.1 mm there. The runs set
+#: the level's fields (not mesh.level), so their scenes are those of the runs made before the names
+LEVELS = RESOLUTION_LEVELS
 TOLERANCES = (2e-3, 1e-3, 5e-4)
 #: (level, time tolerance) of every run of a case, cheapest first: the time ladder on the default mesh,
 #: the space ladder at the finest tolerance, the finest space level at the middle tolerance, and the

@@ -1,10 +1,11 @@
 """Scene loading: defaults from the paper, physics switches, and errors that name the field."""
 
+import dataclasses
 import math
 
 import pytest
 
-from ngslce.scene import SceneError, load_scene, loads_scene
+from ngslce.scene import Scene, SceneError, load_scene, loads_scene
 
 
 def test_defaults_reproduce_table_1():
@@ -110,3 +111,23 @@ def test_shipped_scenes_load():
     for path in files:
         scene = load_scene(path)
         assert scene.name == path.stem, path
+
+
+def test_mesh_level_sets_its_values_and_given_fields_win():
+    from ngslce.resolution import RESOLUTION_LEVELS
+    from ngslce.tomlwrite import scene_toml
+
+    fine = loads_scene('[mesh]\nlevel = "fine"\n').mesh
+    for key, value in RESOLUTION_LEVELS["fine"].items():
+        assert getattr(fine, key) == value
+    assert loads_scene("").mesh.level is None and loads_scene('[mesh]\nlevel = "default"\n').mesh.beam_elements_along == 24
+    mixed = loads_scene('[mesh]\nlevel = "fine"\nfluid_order = 2\nsolid_order = 4\n')
+    assert (mixed.mesh.fluid_order, mixed.mesh.solid_order, mixed.mesh.beam_elements_along) == (2, 4, 36)
+    # written back and read again it is the same scene, the override of a level's value by the
+    # field's default (fluid_order = 2) included
+    again = loads_scene(scene_toml(dataclasses.replace(mixed, source="")))
+    assert dataclasses.replace(again, source="") == dataclasses.replace(mixed, source="")
+    assert Scene().at_resolution("quick", solid_order=2).mesh == loads_scene(
+        '[mesh]\nlevel = "quick"\nsolid_order = 2\n').mesh
+    with pytest.raises(SceneError, match=r"mesh\.level.*'quick', 'default', 'fine', 'extra-fine'"):
+        loads_scene('[mesh]\nlevel = "superfine"\n')
