@@ -168,7 +168,24 @@ def write_json(output_dir=".", mode="full", path=None) -> Path:
     rows = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()}
             for r in table(output_dir, mode)]
     path.write_text(json.dumps(rows, indent=1) + "\n")
+    path.with_name(path.stem + "_table.md").write_text(markdown_table(rows))
     return path
+
+
+def markdown_table(rows: list[dict]) -> str:
+    """The records as the table doc/accuracy_cost.md includes (errors against the knob's finest value)."""
+    lines = ["| knob | value | dofs | steps | wall (s) | load | frequency (Hz) | error | amplitude (mm) | error |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        load = "-" if r.get("load_average") is None else f"{r['load_average']:.1f}"
+        lines.append(f"| {r['knob']} | {r['value']:g} | {r['dofs']} | {r['steps']} | {r['wall_s']:.0f} | {load} | "
+                     f"{_fmt(r['frequency_hz'], '.3f')} | {_fmt(r['frequency_error'], '.2%')} | "
+                     f"{_fmt(r['amplitude_mm'], '.3f')} | {_fmt(r['amplitude_error'], '.1%')} |")
+    return "\n".join(lines) + "\n"
+
+
+def _fmt(value, spec: str) -> str:
+    return "-" if value is None or (isinstance(value, float) and not math.isfinite(value)) else format(value, spec)
 
 
 def plot(output_dir=".", mode="full") -> Path:

@@ -164,6 +164,9 @@ def test_convergence_chatter_and_accuracy_cost_studies_ci_mode(tmp_path):
     finest = [r for r in rows if r["value"] in (1e-3, 8)]
     assert all(r["frequency_error"] == 0 or np.isnan(r["frequency_error"]) for r in finest)
     assert cost.plot(tmp_path / "cost", "ci").exists()
+    table = cost.write_json(tmp_path / "cost", "ci", path=tmp_path / "accuracy_cost.json").with_name(
+        "accuracy_cost_table.md").read_text().splitlines()
+    assert len(table) == 2 + len(rows) and table[2].startswith(f"| {rows[0]['knob']} |")
 
 
 def test_calibration_study_ci_mode_and_its_fit(tmp_path):
