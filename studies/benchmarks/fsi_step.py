@@ -18,25 +18,32 @@ fixed steps from the same initial state; they differ only in the nonlinear and l
 The runs advance in lockstep, one step each in turn, so that the varying load of a shared machine
 weighs on all of them alike. Prints per run the wall time per step and per simulated millisecond with
 its split, Newton iterations and factorisations per step and the tip displacement at the end; then the
-ratio plain / ngslce of the wall times (design target >= 20), the floor of a step (one residual
+ratio plain / ngslce of the wall times, the floor of a step (one residual
 evaluation plus one back-substitution with the reused factorisation, sampled on ngslce's state after
-every step, median) and ngslce's average step cost over it (target <= 3; also without the first step,
+every step, median) and ngslce's average step cost over it (also without the first step,
 which pays the one-off symbolic analysis of the matrix), and the price in accuracy: the tip's distance
 to the tight run, relative to the tip and in units of the step's error tolerance on d
 (time.tolerance * (scale_d + |tip|), the step-size control's weighting), both of which must stay well
 below 1. Only the steps are timed (not meshing or set-up).
 
-Cost: 3-4 minutes on 2 cores with the defaults (the plain path dominates).
+Targets (issue 11): plain / ngslce >= 40x over the window including the first step, ngslce's step
+<= 2.5x the floor. ``--json`` writes the ratios to doc/data/fsi_step.json (with the commit and the
+machine's load average at the start and the end). Peak memory is printed.
+
+Cost: about 1 minute on 2 quiet cores with the defaults (the plain path dominates).
 
 Run::
 
     python studies/benchmarks/fsi_step.py [--steps N] [--dt SECONDS] [--threads N]
-        [--newton-tolerance TOL] [--step-fraction F]
+        [--newton-tolerance TOL] [--step-fraction F] [--json]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import resource
 import statistics
 import time
 from dataclasses import replace
@@ -55,6 +62,7 @@ from ngslce.threads import hold_library_threads
 from ngslce.transient import TransientSolver
 
 SCENE = Path(__file__).parents[1] / "scenes" / "fsi_paper.toml"
+JSON_PATH = Path(__file__).resolve().parents[2] / "doc" / "data" / "fsi_step.json"
 FLOOR_SAMPLES = 3  # of the floor's two operations after each step (median over all)
 
 
@@ -155,7 +163,9 @@ def main(argv=None) -> None:
                         help="ngslce's relative residual reduction (default: the scene's)")
     parser.add_argument("--step-fraction", type=float, default=None,
                         help="ngslce's solver.newton_step_fraction (default: the scene's; 0: residual test)")
+    parser.add_argument("--json", action="store_true", help=f"write the ratios to {JSON_PATH}")
     args = parser.parse_args(argv)
+    load_before = os.getloadavg()[0]
     if "umfpack" not in available_solvers():
         raise SystemExit("the plain path needs umfpack")
     base = load_scene(SCENE)
@@ -191,10 +201,13 @@ def main(argv=None) -> None:
     for name, run in runs.items():
         report(name, run.model, run.solver, run.wall, args.steps, ms)
     walls = {name: [r.wall_time for r in run.solver.stats.steps] for name, run in runs.items()}
-    steady = ""
+    steady, record = "", {}
     if args.steps > 1:  # what a long run tends to: ngslce's first step pays the one-off analysis
-        steady = (f"; without the first steps {statistics.mean(walls['plain'][1:]) / statistics.mean(walls['ngslce'][1:]):.1f}x")
-    print(f"ratio plain / ngslce (per simulated ms): {plain_wall / fast_wall:.1f}x (target >= 20){steady}; "
+        record["ratio_without_first_step"] = (statistics.mean(walls['plain'][1:])
+                                              / statistics.mean(walls['ngslce'][1:]))
+        steady = f"; without the first steps {record['ratio_without_first_step']:.1f}x"
+    record["ratio"] = plain_wall / fast_wall
+    print(f"ratio plain / ngslce (per simulated ms): {plain_wall / fast_wall:.1f}x (target >= 40){steady}; "
           f"tight / ngslce: {runs['tight'].wall / fast_wall:.1f}x")
     walls = walls["ngslce"]
     residual_time, solve_time = floor.times()
@@ -202,11 +215,14 @@ def main(argv=None) -> None:
     later = f"{statistics.mean(walls[1:]) / cost:.2f}x without the first step" if len(walls) > 1 else ""
     print(f"floor (median of {len(floor.residuals)} samples): residual {residual_time:.4f} s + back-substitution "
           f"{solve_time:.4f} s = {cost:.4f} s; ngslce's step / floor: {fast_wall / args.steps / cost:.2f}x "
-          f"(target <= 3), {later}")
+          f"(target <= 2.5), {later}; its first step {walls[0]:.3f} s")
+    record.update(step_over_floor=fast_wall / args.steps / cost, floor_s=cost, first_step_s=walls[0],
+                  step_over_floor_without_first_step=statistics.mean(walls[1:]) / cost if len(walls) > 1 else None)
     residual_plain, solve_plain = floor_uncompiled.times()
     note = "" if runs["ngslce"].model.compiled else "; NOTE: the ngslce path could not compile either"
     print(f"uncompiled forms (solver.compile = 'plain'{note}): residual {residual_plain:.4f} s + back-substitution "
           f"{solve_plain:.4f} s; its step {runs['uncompiled'].wall / args.steps:.3f} s")
+    record["floor_ratio_uncompiled_compiled"] = (residual_plain + solve_plain) / cost
     print(f"floor ratio uncompiled / compiled: {(residual_plain + solve_plain) / cost:.2f}x "
           f"(residual alone {residual_plain / residual_time:.2f}x)")
     reference = np.array(tight.tip_displacement())
@@ -217,6 +233,17 @@ def main(argv=None) -> None:
     print(f"accuracy: |tip - tip_tight| = {diff:.3e} mm = {diff / size:.2e} of |tip| = "
           f"{diff / step_tol:.2e} of the step tolerance on d ({step_tol:.3e} mm); plain vs tight "
           f"{plain_diff / size:.2e} of |tip|")
+    print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e6:.2f} GB (all four paths)")
+    if args.json:
+        from ngslce.io import git_commit
+
+        record.update(tip_error_of_step_tolerance=diff / step_tol, steps=args.steps, dt_s=args.dt,
+                      dofs=fast.product.space.ndof, threads=args.threads,
+                      newton_per_step=fast_solver.stats.newton.iterations / args.steps)
+        JSON_PATH.write_text(json.dumps({"source": "studies/benchmarks/fsi_step.py", "commit": git_commit(),
+                                         "load_average_start_end": [load_before, os.getloadavg()[0]],
+                                         **record}, indent=1) + "\n")
+        print(f"wrote {JSON_PATH}")
 
 
 if __name__ == "__main__":
