@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
+import functools
 import glob
 import json
 import os
@@ -43,8 +44,13 @@ class ResultsWriteError(OSError):
     the file, if any, is untouched."""
 
 
+@functools.cache
 def git_commit() -> str:
-    """The commit of the ngslce source tree, or '' when it is not a git checkout."""
+    """The commit of the ngslce source tree, or '' when it is not a git checkout.
+
+    Read once per process: a process runs the code it imported, and a run continued hours later in the
+    same process (the convergence study's extensions) must not take the commit that HEAD has moved to.
+    """
     here = Path(__file__).resolve().parent
     try:
         # generous timeouts: on a loaded machine 5 s left runs of the convergence study without a commit;
