@@ -10,13 +10,14 @@ tolerance 5e-4):
   of the default level, but near the onset it ends in a second-mode state (~30 Hz) where the finer
   levels end in a third-mode one (~88 Hz): for demos and first looks, not for long-time verdicts.
 - ``default`` (24 x 3, fluid P2, 0.25 mm at the beam, 2.5 mm at the walls; 10.6k dofs): its long-time
-  state near the onset agrees with the fine level's within 0.07 % in frequency and 1.6 % in amplitude,
-  at about a third of its cost per simulated second.
+  state agrees with the fine level's within 0.07 % in frequency and 1.6 % in amplitude near the onset,
+  but within 2.2 % and 2.5 % only when strongly driven, at about a third of its cost per simulated
+  second; how long the large first cycles last before that state differs between the two levels.
 - ``fine`` (36 x 4, fluid P3, 0.2 mm at the beam; 26.3k dofs): the reference of that comparison.
 - ``extra-fine`` (48 x 5, fluid P3, 0.1 mm at the beam; 37.3k dofs): resolves the 60 um viscous layer
   of the ~88 Hz motion; a check beyond the criterion.
 
-The numbers above are quoted from doc/data/convergence.json as written on 2026-12-18; the file is the
+The numbers above are quoted from doc/data/convergence.json as written on 2026-12-21; the file is the
 record.
 """
 
@@ -41,4 +42,3 @@ def expand_level(table: dict | None) -> dict | None:
     if not isinstance(table, dict) or table.get("level") not in RESOLUTION_LEVELS:
         return table
     return {**RESOLUTION_LEVELS[table["level"]], **table}
-

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import dataclasses
 
+from .resolution import RESOLUTION_LEVELS
+
 
 def toml_value(value) -> str:
     """One value in TOML syntax."""
@@ -63,8 +65,6 @@ def _changed(section) -> dict:
     physics table that is on is kept even when all its fields are defaults (it switches the physics
     on). Only changed fields: several fields may be given only together with others (a field not used
     by a law's kind, vtk_subdivision without vtk)."""
-    from .resolution import RESOLUTION_LEVELS
-
     out = {}
     # a [mesh] at a named level is written against that level's values: a field set back to its
     # default beside the level must be written, or reading the file would give the level's value
