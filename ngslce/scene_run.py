@@ -65,6 +65,9 @@ class TimeStepping:
     predictor: str = parameter("quadratic", "-", "Newton's first guess of a step: 'quadratic' "
                                "extrapolates the last two rates (the error estimate's own predictor), "
                                "'linear' takes U_n + dt dU/dt_n", choices=("quadratic", "linear"))
+    min_growth: float = parameter(1.25, "-", "after an accepted step, a proposed growth of dt by less than "
+                                  "this factor is not made (the factorised Jacobian, built at one dt, stays "
+                                  "usable); 1: every proposal is taken", ge=1, le=2)
 
     def check(self, path, given):
         if not self.dt_min <= self.dt_initial <= self.dt_max:
@@ -96,6 +99,10 @@ class Solver:
                                        "step by up to this many GMRES iterations on the current Jacobian "
                                        "(matrix-free), refactorising only when that fails; 0: take the "
                                        "kept factorisation's step as it is", ge=0, le=50)
+    on_new_dt: str = parameter("gmres", "-", "transient steps, when dt changed: 'gmres' solves the first "
+                               "step at the new dt on the kept factorisation (GMRES, if krylov_iterations "
+                               "> 0) and refactorises if the next step keeps that dt; 'refactorise' "
+                               "refactorises at once", choices=("gmres", "refactorise"))
     threads: int = parameter(2, "-", "NGSolve task-manager threads", ge=1, le=256)
     compile: str = parameter("auto", "-", "compile the FSI integrands to C++ (cached on disk, "
                              "ngslce.compiled): 'auto' where a compiler is found, 'real' always (an error "

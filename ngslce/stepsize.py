@@ -27,14 +27,26 @@ SAFETY, REJECT_SAFETY = 0.9, 0.7
 BETA_1, BETA_2 = 0.7 / ORDER, 0.4 / ORDER
 #: limits of one change
 GROWTH_MAX, SHRINK_MIN = 2.0, 0.2
-#: after an accepted step, factors in (DEAD_BAND) leave dt as it is
+#: after an accepted step, factors in (DEAD_BAND) leave dt as it is (the upper end: time.min_growth)
 DEAD_BAND = (0.8, 1.25)
 
 
 class StepController:
-    """Proposes step sizes from error estimates (internal time units; dt in ms). Stateless: the error
+    """Proposes step sizes from error estimates (internal time units; dt in ms). It keeps no state between steps: the error
     of the previous accepted step is part of the integrator's history (:class:`ngslce.history.StepHistory`),
-    so that checkpoints and remeshes carry it."""
+    so that checkpoints and remeshes carry it.
+
+    Parameters
+    ----------
+    min_growth : float
+        After an accepted step, a growth by less than this factor is not made (the upper end of the
+        dead band; ``time.min_growth``).
+    """
+
+    def __init__(self, min_growth: float = DEAD_BAND[1]):
+        if not 1.0 <= min_growth <= GROWTH_MAX:
+            raise ValueError(f"min_growth = {min_growth!r} must lie in [1, {GROWTH_MAX}]")
+        self.dead_band = (DEAD_BAND[0], min_growth)
 
     def after_rejection(self, dt: float, error: float) -> float:
         """The size to retry with after a step of ``dt`` had error ``error`` > 1."""
@@ -52,6 +64,6 @@ class StepController:
         factor = min(GROWTH_MAX, max(SHRINK_MIN, factor))
         if rejected:
             factor = min(factor, 1.0)
-        if DEAD_BAND[0] <= factor < DEAD_BAND[1]:
+        if self.dead_band[0] <= factor < self.dead_band[1]:
             return dt
         return dt * factor

@@ -129,7 +129,9 @@ class TransientSolver:
         self.dt_max = units.to_internal(ts.dt_max, "time")
         self.tolerance, self.adaptive = ts.tolerance, ts.adaptive
         self.quadratic_predictor = ts.predictor == "quadratic"
-        self.controller = StepController()
+        self.controller = StepController(ts.min_growth)
+        #: at a new dt, refactorise at once rather than bridge the step with GMRES (solver.on_new_dt)
+        self.refactorise_on_new_dt = scene.solver.on_new_dt == "refactorise"
         self.scales = {name: req.scale for name, req in model.product.requests.items()}
         self._dt_used_by_jacobian = None
         #: the in-step shadow fixed point (see the module docstring); off without shadows or when lagged
@@ -331,8 +333,10 @@ class TransientSolver:
             built = self._dt_used_by_jacobian
             # GMRES bridges the first step at a new dt; a dt that is kept (the step before used it
             # too) gets its own factorisation, after which chord steps cost one back-substitution
-            kept_new_dt = self.newton.krylov is not None and built is not None and dt != built and dt == h.last_dt
-            if built is None or kept_new_dt or not self._jacobian_band[0] <= dt / built <= self._jacobian_band[1]:
+            new_dt = built is not None and dt != built
+            kept_new_dt = self.newton.krylov is not None and new_dt and dt == h.last_dt
+            if (built is None or kept_new_dt or (new_dt and self.refactorise_on_new_dt)
+                    or not self._jacobian_band[0] <= dt / built <= self._jacobian_band[1]):
                 self.newton.invalidate()
             elif dt != h.last_dt:
                 self.newton.forget_contraction()  # its rate was measured at the old dt

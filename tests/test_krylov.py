@@ -35,11 +35,12 @@ compile = "plain"
 
 
 def solver_after(steps: int, krylov_iterations: int = 6, newton_tolerance: float = 1e-10,
-                 newton_step_fraction: float = 0.1) -> TransientSolver:
+                 newton_step_fraction: float = 0.1, on_new_dt: str = "gmres") -> TransientSolver:
     scene = loads_scene(SUBMERGED)
     scene = scene.replace(solver=dataclasses.replace(scene.solver, krylov_iterations=krylov_iterations,
                                                      newton_tolerance=newton_tolerance,
-                                                     newton_step_fraction=newton_step_fraction))
+                                                     newton_step_fraction=newton_step_fraction,
+                                                     on_new_dt=on_new_dt))
     solver = TransientSolver(Model(scene))
     solver.initialize()
     for _ in range(steps):
@@ -123,6 +124,26 @@ def test_steps_with_krylov_equal_fresh_steps_within_newton_tolerance():
           f"vs {fresh.stats.newton.factorizations}")
     assert np.linalg.norm(tip_k - tip_f) < 1e-5 + 1e-4 * np.linalg.norm(tip_f)
     assert krylov.stats.newton.factorizations < fresh.stats.newton.factorizations / 4
+
+
+def test_a_new_dt_is_bridged_by_gmres_or_refactorised_at_once_as_the_scene_says():
+    """solver.on_new_dt: after three fixed steps (one factorisation, at 0.5 ms) a step at 0.9 x dt is
+    solved by GMRES on the kept factorisation ("gmres") or on a new one ("refactorise", no GMRES);
+    both give the step within Newton's update test (tolerance as in the test above)."""
+    steps = {}
+    with ng.TaskManager():
+        for policy in ("gmres", "refactorise"):
+            solver = solver_after(3, on_new_dt=policy)
+            before = (solver.stats.newton.factorizations, solver.stats.newton.krylov_iterations)
+            solver.dt *= 0.9
+            solver.step()
+            after = (solver.stats.newton.factorizations, solver.stats.newton.krylov_iterations)
+            steps[policy] = (after[0] - before[0], after[1] - before[1],
+                             np.array(solver.model.tip_displacement()))
+    assert steps["refactorise"][:2] == (1, 0)
+    assert steps["gmres"][0] == 0 and steps["gmres"][1] > 0
+    tip = steps["refactorise"][2]
+    assert np.linalg.norm(steps["gmres"][2] - tip) < 1e-5 + 1e-4 * np.linalg.norm(tip)
 
 
 @pytest.mark.parametrize("bad", [{"eta": 0.0}, {"eta": 1.0}, {"max_iterations": 0}])
