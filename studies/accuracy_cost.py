@@ -14,8 +14,10 @@
 # resolution knob changed at a time from the default level: the time tolerance (2e-3, 1e-3, 5e-4),
 # the solid order (2, 3, 4), the beam elements along the length (12, 24, 36), the fluid order (2, 3)
 # and the fluid's largest element (4, 2.5, 1.5 mm). For each run: dofs, steps, wall time, and the
-# errors of the frequency and the amplitude of the tip's motion against the finest value of the same
-# knob (all other knobs at the default). A log-log figure puts error against wall time per knob;
+# errors of the frequency and the amplitude of the tip's large cycles against the finest value of the same
+# knob (all other knobs at the default). What is measured is the first regime of large (first-mode,
+# shadowing) cycles: its frequency and amplitude, how many cycles it holds in the second and when it
+# gives way to the third-mode state (see `measure`). A log-log figure puts error against wall time per knob;
 # named levels follow from it (doc/accuracy_cost.md, written from doc/data/accuracy_cost.json).
 #
 # **How.** `run()` runs what is missing (a results file per run in `output_dir`), `table()` reads only
@@ -40,6 +42,8 @@ from pathlib import Path
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
 INTENSITY = 5.0e5  # W/m^2: the convergence study's self-oscillating case
+#: a regime of fewer cycles gives no frequency worth comparing (a period's median needs a few)
+MIN_CYCLES = 3
 #: knob -> (dotted scene field, values from coarse to fine); the default level is the scene's own
 KNOBS = {
     "time tolerance": ("time.tolerance", (2e-3, 1e-3, 5e-4)),
@@ -124,18 +128,30 @@ def run(mode="full", output_dir=".", jobs: int = 1) -> None:
 
 # %%
 def measure(path: Path) -> dict:
-    """Frequency and amplitude of the tip's vertical motion over the second half of the run."""
-    from ngslce.analysis import dominant_frequencies
+    """Frequency and amplitude of the run's first regime of large cycles (the first-mode shadowing
+    cycles), how many it holds and when it ends (None: still going at the run's end).
+
+    Not a spectrum of a fixed window: at 50,000 mW/cm^2 the default level leaves the large cycles for the
+    third-mode state between 0.86 and 1.10 s, depending on the tolerance (doc/data/convergence.json), so
+    a window of the run's second half mixes the two states in some runs and not in others; the first
+    regime is one state in every run. Its frequency is 1 / the median period, its amplitude the mean of
+    its last three cycles (:class:`ngslce.cycles.Regime`).
+    """
     from ngslce.io import read_results
+    from ngslce.summary import summarize
 
     res = read_results(path)
     ts = res["timeseries"]
-    t, y = ts["time"], ts["tip_displacement"][:, 1]
-    peaks = dominant_frequencies(t, y, discard_fraction=0.5)
+    summary = summarize(path)
+    regimes = [] if summary.verdict is None else list(summary.verdict.regimes)
+    large = next((r for r in regimes if r.kind == "cycles" and r.cycles >= MIN_CYCLES), None)
+    ends = large is not None and large is not regimes[-1]
     return {"dofs": int(res["model"]["attrs"]["dofs"]), "steps": int(ts["attrs"]["steps"]),
             "wall_s": float(res["model"]["attrs"]["wall_time_s"]),
-            "frequency_hz": float(peaks.frequencies[0]) if peaks.frequencies.size else math.nan,
-            "amplitude_mm": 1e3 * float(peaks.amplitudes[0]) if peaks.amplitudes.size else math.nan}
+            "frequency_hz": large.frequency if large is not None else math.nan,
+            "amplitude_mm": 1e3 * large.amplitude if large is not None else math.nan,
+            "cycles": large.cycles if large is not None else 0,
+            "cycles_end_s": float(large.t_end) if ends else None}
 
 
 def table(output_dir=".", mode="full") -> list[dict]:
@@ -174,13 +190,15 @@ def write_json(output_dir=".", mode="full", path=None) -> Path:
 
 def markdown_table(rows: list[dict]) -> str:
     """The records as the table doc/accuracy_cost.md includes (errors against the knob's finest value)."""
-    lines = ["| knob | value | dofs | steps | wall (s) | load | frequency (Hz) | error | amplitude (mm) | error |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| knob | value | dofs | steps | wall (s) | load | frequency (Hz) | error | amplitude (mm) | error "
+             "| large cycles | they end (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         load = "-" if r.get("load_average") is None else f"{r['load_average']:.1f}"
         lines.append(f"| {r['knob']} | {r['value']:g} | {r['dofs']} | {r['steps']} | {r['wall_s']:.0f} | {load} | "
                      f"{_fmt(r['frequency_hz'], '.3f')} | {_fmt(r['frequency_error'], '.2%')} | "
-                     f"{_fmt(r['amplitude_mm'], '.3f')} | {_fmt(r['amplitude_error'], '.1%')} |")
+                     f"{_fmt(r['amplitude_mm'], '.3f')} | {_fmt(r['amplitude_error'], '.1%')} | "
+                     f"{r['cycles']} | {_fmt(r['cycles_end_s'], '.3f')} |")
     return "\n".join(lines) + "\n"
 
 
