@@ -12,8 +12,9 @@
 # **What it shows.** The self-oscillating case of the convergence study (6 mm beam in water,
 # 50,000 mW/cm^2, Korpas-fit law) for its first second (about eight shadowing cycles), with one
 # resolution knob changed at a time from the default level: the time tolerance (2e-3, 1e-3, 5e-4),
-# the solid order (2, 3, 4), the beam elements along the length (12, 24, 36), the fluid order (2, 3)
-# and the fluid's largest element (4, 2.5, 1.5 mm). For each run: dofs, steps, wall time, and the
+# the solid order (2, 3, 4), the beam elements along the length (12, 24, 36) and across it (3, 4), the
+# fluid order (2, 3), the fluid's largest element (4, 2.5, 1.5 mm) and its element at the beam (0.25,
+# 0.1 mm). For each run: dofs, steps, wall time, and the
 # errors of the frequency and the amplitude of the tip's large cycles against the finest value of the same
 # knob (all other knobs at the default). What is measured is the first regime of large (first-mode,
 # shadowing) cycles: its frequency and amplitude, how many cycles it holds in the second and when it
@@ -49,8 +50,10 @@ KNOBS = {
     "time tolerance": ("time.tolerance", (2e-3, 1e-3, 5e-4)),
     "solid order": ("mesh.solid_order", (2, 3, 4)),
     "beam elements along": ("mesh.beam_elements_along", (12, 24, 36)),
+    "beam elements across": ("mesh.beam_elements_across", (3, 4)),
     "fluid order": ("mesh.fluid_order", (2, 3)),
     "fluid h_max": ("mesh.fluid_h_max", (4e-3, 2.5e-3, 1.5e-3)),
+    "fluid h at the beam": ("mesh.fluid_h_beam", (0.25e-3, 0.1e-3)),
 }
 CI_KNOBS = {"time tolerance": ("time.tolerance", (2e-3, 1e-3)),
             "beam elements along": ("mesh.beam_elements_along", (6, 8))}
