@@ -12,7 +12,7 @@
 # **What it shows.** The self-oscillating case of the convergence study (6 mm beam in water,
 # 50,000 mW/cm^2, Korpas-fit law) for its first second (about eight shadowing cycles), with one
 # resolution knob changed at a time from the default level: the time tolerance (2e-3, 1e-3, 5e-4),
-# the solid order (2, 3, 4), the beam elements along the length (12, 24, 36) and across it (3, 4), the
+# the solid order (2, 3, 4), the beam elements along the length (12, 24, 36) and across it (3, 4, 5), the
 # fluid order (2, 3), the fluid's largest element (4, 2.5, 1.5 mm) and its element at the beam (0.25,
 # 0.1 mm). For each run: dofs, steps, wall time, and the
 # errors of the frequency and the amplitude of the tip's large cycles against the finest value of the same
@@ -42,6 +42,7 @@ from pathlib import Path
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
+DOC_FIGURE = Path(__file__).resolve().parents[1] / "doc" / "img" / "accuracy_cost.png"
 INTENSITY = 5.0e5  # W/m^2: the convergence study's self-oscillating case
 #: a regime of fewer cycles gives no frequency worth comparing (a period's median needs a few)
 MIN_CYCLES = 3
@@ -50,38 +51,50 @@ KNOBS = {
     "time tolerance": ("time.tolerance", (2e-3, 1e-3, 5e-4)),
     "solid order": ("mesh.solid_order", (2, 3, 4)),
     "beam elements along": ("mesh.beam_elements_along", (12, 24, 36)),
-    "beam elements across": ("mesh.beam_elements_across", (3, 4)),
+    "beam elements across": ("mesh.beam_elements_across", (3, 4, 5)),
     "fluid order": ("mesh.fluid_order", (2, 3)),
     "fluid h_max": ("mesh.fluid_h_max", (4e-3, 2.5e-3, 1.5e-3)),
     "fluid h at the beam": ("mesh.fluid_h_beam", (0.25e-3, 0.1e-3)),
 }
+#: checks beside the knobs: name -> (fields changed from the default level, the knob whose finest value
+#: the errors are taken against). The runs that remeshed the water (mesh_motion.remesh_min_det = 0.3,
+#: once, at 0.09 s) are the ones off by 3-5 % in frequency; the same mesh without a remesh tells the
+#: remesh's share of a knob's error from the resolution's.
+CHECKS = {
+    "beam elements along, water not remeshed": ({"mesh.beam_elements_along": 12,
+                                                 "mesh_motion.remesh_min_det": 0.1}, "beam elements along"),
+}
 CI_KNOBS = {"time tolerance": ("time.tolerance", (2e-3, 1e-3)),
             "beam elements along": ("mesh.beam_elements_along", (6, 8))}
 CI_MESH = {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3}
-MODES = {"full": {"knobs": KNOBS, "end_time": 1.0, "mesh": {}},
-         "ci": {"knobs": CI_KNOBS, "end_time": 0.03, "mesh": CI_MESH}}
+MODES = {"full": {"knobs": KNOBS, "checks": CHECKS, "end_time": 1.0, "mesh": {}},
+         "ci": {"knobs": CI_KNOBS, "checks": {}, "end_time": 0.03, "mesh": CI_MESH}}
 
 
-def _name(field: str, value) -> str:
-    return f"{field.rsplit('.', 1)[-1]}={value:g}"
-
-
-def run_name(mode, field: str, value) -> str:
-    """The results file stem of a knob's value: "default" when it is the default level's."""
+def _field(s, field: str):
     section, key = field.split(".")
-    return "default" if getattr(getattr(_scene(mode), section), key) == value else _name(field, value)
+    return getattr(getattr(s, section), key)
 
 
-def runs(mode="full") -> dict[str, tuple[str, object]]:
-    """Every distinct run: name -> (field, value); the default level appears once."""
+def run_name(mode, changes: dict) -> str:
+    """The results file stem of a set of field changes: "default" when they are the default level's."""
+    base = _scene(mode)
+    changed = {f: v for f, v in changes.items() if _field(base, f) != v}
+    return ",".join(f"{f.rsplit('.', 1)[-1]}={v:g}" for f, v in changed.items()) or "default"
+
+
+def runs(mode="full") -> dict[str, dict]:
+    """Every distinct run: name -> field changes; the default level appears once."""
     out = {}
     for field, values in MODES[mode]["knobs"].values():
         for value in values:
-            out.setdefault(run_name(mode, field, value), (field, value))
+            out.setdefault(run_name(mode, {field: value}), {field: value})
+    for changes, _ in MODES[mode]["checks"].values():
+        out.setdefault(run_name(mode, changes), changes)
     return out
 
 
-def _scene(mode, field=None, value=None):
+def _scene(mode, changes: dict | None = None):
     from ngslce.scene import load_scene
 
     s = load_scene(SCENE)
@@ -93,7 +106,7 @@ def _scene(mode, field=None, value=None):
                   analysis=dataclasses.replace(s.analysis, end_time=m["end_time"]),
                   solver=dataclasses.replace(s.solver, threads=1),
                   output=dataclasses.replace(s.output, png=False))
-    if field is not None:
+    for field, value in (changes or {}).items():
         section, key = field.split(".")
         s = s.replace(**{section: dataclasses.replace(getattr(s, section), **{key: value})})
     return s
@@ -107,12 +120,12 @@ def _status(path: Path) -> str | None:
 
 def _run_one(args) -> str:
     """Run one knob value; a finished run is kept, a killed or interrupted one goes on from its checkpoint."""
-    name, field, value, mode, output_dir = args
+    name, changes, mode, output_dir = args
     from ngslce.sweep import run_or_resume
 
     path = Path(output_dir) / f"{name}.h5"
     load = os.getloadavg()[0]
-    state, _ = run_or_resume(_scene(mode, field, value), path, anew_if_other=True)
+    state, _ = run_or_resume(_scene(mode, changes), path, anew_if_other=True)
     if state in ("new", "resume"):  # a failed run is a result: table() leaves it out of the errors
         (Path(output_dir) / f"{name}.load").write_text(f"{load:.2f}\n")
     return str(path)
@@ -120,7 +133,7 @@ def _run_one(args) -> str:
 
 def run(mode="full", output_dir=".", jobs: int = 1) -> None:
     Path(output_dir).mkdir(parents=True, exist_ok=True)
-    work = [(name, field, value, mode, str(output_dir)) for name, (field, value) in runs(mode).items()]
+    work = [(name, changes, mode, str(output_dir)) for name, changes in runs(mode).items()]
     if jobs <= 1:
         for w in work:
             _run_one(w)
@@ -154,25 +167,37 @@ def measure(path: Path) -> dict:
             "frequency_hz": large.frequency if large is not None else math.nan,
             "amplitude_mm": 1e3 * large.amplitude if large is not None else math.nan,
             "cycles": large.cycles if large is not None else 0,
-            "cycles_end_s": float(large.t_end) if ends else None}
+            "cycles_end_s": float(large.t_end) if ends else None,
+            # the water remeshed (mesh_motion.remesh_min_det): at what times (s)
+            "remesh_times_s": [float(x) for x in res["remeshes"]["time"]] if res.get("remeshes") else []}
 
 
 def table(output_dir=".", mode="full") -> list[dict]:
-    """One record per (knob, value) whose run exists, with errors against the knob's finest value."""
-    out = []
+    """One record per (knob, value) whose run exists, with errors against the knob's finest value; then
+    one per check, against the finest value of the knob it names."""
+    out, finest = [], {}
+
+    def record(knob, field, value, m, ref):
+        return {"knob": knob, "field": field, "value": value, **m,
+                "frequency_error": abs(m["frequency_hz"] / ref["frequency_hz"] - 1),
+                "amplitude_error": abs(m["amplitude_mm"] / ref["amplitude_mm"] - 1)}
+
+    def measured(changes):
+        path = Path(output_dir) / f"{run_name(mode, changes)}.h5"
+        return measure(path) | {"load_average": _load(path)} if _status(path) == "completed" else None
+
     for knob, (field, values) in MODES[mode]["knobs"].items():
-        found = {}
-        for value in values:
-            path = Path(output_dir) / f"{run_name(mode, field, value)}.h5"
-            if _status(path) == "completed":
-                found[value] = measure(path) | {"load_average": _load(path)}
+        found = {value: m for value in values if (m := measured({field: value})) is not None}
         if values[-1] not in found:
             continue
-        ref = found[values[-1]]
-        for value, m in found.items():
-            out.append({"knob": knob, "field": field, "value": value, **m,
-                        "frequency_error": abs(m["frequency_hz"] / ref["frequency_hz"] - 1),
-                        "amplitude_error": abs(m["amplitude_mm"] / ref["amplitude_mm"] - 1)})
+        finest[knob] = found[values[-1]]
+        out.extend(record(knob, field, value, m, finest[knob]) for value, m in found.items())
+    for name, (changes, knob) in MODES[mode]["checks"].items():
+        m = measured(changes)
+        if m is not None and knob in finest:
+            field = MODES[mode]["knobs"][knob][0]
+            extra = ", ".join(f"{f.rsplit('.', 1)[-1]} = {v:g}" for f, v in changes.items() if f != field)
+            out.append(record(f"{name} ({extra})", field, changes[field], m, finest[knob]))
     return out
 
 
@@ -194,14 +219,15 @@ def write_json(output_dir=".", mode="full", path=None) -> Path:
 def markdown_table(rows: list[dict]) -> str:
     """The records as the table doc/accuracy_cost.md includes (errors against the knob's finest value)."""
     lines = ["| knob | value | dofs | steps | wall (s) | load | frequency (Hz) | error | amplitude (mm) | error "
-             "| large cycles | they end (s) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| large cycles | they end (s) | remeshed at (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         load = "-" if r.get("load_average") is None else f"{r['load_average']:.1f}"
         lines.append(f"| {r['knob']} | {r['value']:g} | {r['dofs']} | {r['steps']} | {r['wall_s']:.0f} | {load} | "
                      f"{_fmt(r['frequency_hz'], '.3f')} | {_fmt(r['frequency_error'], '.2%')} | "
                      f"{_fmt(r['amplitude_mm'], '.3f')} | {_fmt(r['amplitude_error'], '.1%')} | "
-                     f"{r['cycles']} | {_fmt(r['cycles_end_s'], '.3f')} |")
+                     f"{r['cycles']} | {_fmt(r['cycles_end_s'], '.3f')} | "
+                     f"{', '.join(f'{x:.3f}' for x in r['remesh_times_s']) or '-'} |")
     return "\n".join(lines) + "\n"
 
 
@@ -209,8 +235,9 @@ def _fmt(value, spec: str) -> str:
     return "-" if value is None or (isinstance(value, float) and not math.isfinite(value)) else format(value, spec)
 
 
-def plot(output_dir=".", mode="full") -> Path:
-    """Error in frequency (left) and amplitude (right) against wall time, one line per knob."""
+def plot(output_dir=".", mode="full", path=None) -> Path:
+    """Error in frequency (left) and amplitude (right) against wall time, one line per knob; written to
+    ``path`` (default ``output_dir/accuracy_cost.png``)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -221,14 +248,18 @@ def plot(output_dir=".", mode="full") -> Path:
     for knob in MODES[mode]["knobs"]:
         pts = [r for r in rows if r["knob"] == knob and r["frequency_error"] > 0]
         for ax, key in zip(axes, ("frequency_error", "amplitude_error")):
-            ax.loglog([r["wall_s"] for r in pts], [max(r[key], 1e-6) for r in pts], "o-", label=knob)
+            line, = ax.loglog([r["wall_s"] for r in pts], [max(r[key], 1e-6) for r in pts], "o-", label=knob)
+            for r in pts:  # the knob's value beside its point
+                ax.annotate(f"{r['value']:g}", (r["wall_s"], max(r[key], 1e-6)), fontsize=7,
+                            color=line.get_color(), xytext=(3, 3), textcoords="offset points")
     for ax, what in zip(axes, ("frequency", "amplitude")):
         ax.set_xlabel("wall time (s)")
         ax.set_ylabel(f"relative error of the {what}")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=8)
     fig.tight_layout()
-    out = Path(output_dir) / "accuracy_cost.png"
+    out = Path(path) if path is not None else Path(output_dir) / "accuracy_cost.png"
+    out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(out, dpi=120)
     plt.close(fig)
     return out
@@ -247,4 +278,6 @@ if __name__ == "__main__":
         print(r)
     if mode == "full":
         print(write_json(args.output_dir, mode))
-    print(plot(args.output_dir, mode))
+        print(plot(args.output_dir, mode, path=DOC_FIGURE))
+    else:
+        print(plot(args.output_dir, mode))
