@@ -99,10 +99,13 @@ class Solver:
                                        "step by up to this many GMRES iterations on the current Jacobian "
                                        "(matrix-free), refactorising only when that fails; 0: take the "
                                        "kept factorisation's step as it is", ge=0, le=50)
-    on_new_dt: str = parameter("gmres", "-", "transient steps, when dt changed: 'gmres' solves the first "
-                               "step at the new dt on the kept factorisation (GMRES, if krylov_iterations "
-                               "> 0) and refactorises if the next step keeps that dt; 'refactorise' "
-                               "refactorises at once", choices=("gmres", "refactorise"))
+    # 'refactorise' measured on the self-oscillating demo (studies/benchmarks/oscillation_cost.py, 2 s,
+    # 2 threads, one run each): GMRES iterations -36 %, factorisations +29 %, wall 168 s against 192 s,
+    # frequency within 0.25 %; the bridge's GMRES cost about as much as the factorisation it put off
+    on_new_dt: str = parameter("refactorise", "-", "transient steps, when dt changed: 'gmres' solves the "
+                               "first step at the new dt on the kept factorisation (GMRES, if "
+                               "krylov_iterations > 0) and refactorises if the next step keeps that dt; "
+                               "'refactorise' refactorises at once", choices=("gmres", "refactorise"))
     threads: int = parameter(2, "-", "NGSolve task-manager threads", ge=1, le=256)
     compile: str = parameter("auto", "-", "compile the FSI integrands to C++ (cached on disk, "
                              "ngslce.compiled): 'auto' where a compiler is found, 'real' always (an error "

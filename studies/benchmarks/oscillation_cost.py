@@ -60,10 +60,10 @@ CONFIGS = {
     "plain-krylov": {"solver": {"compile": "plain"}},
     "compiled-chord": {"solver": {"krylov_iterations": 0}},
     "linear-predictor": {"time": {"predictor": "linear"}},
-    # the dt-change cost: refactorise at a new dt instead of bridging on GMRES; grow dt less often
-    "refactorise-new-dt": {"solver": {"on_new_dt": "refactorise"}},
+    # the dt-change cost: bridge a new dt on GMRES (the default until 2026-12-22) instead of
+    # refactorising at once; grow dt less often (measured: 1.7x the steps, 1.24x the wall)
+    "gmres-new-dt": {"solver": {"on_new_dt": "gmres"}},
     "min-growth-1.5": {"time": {"min_growth": 1.5}},
-    "refactorise-min-growth-1.5": {"solver": {"on_new_dt": "refactorise"}, "time": {"min_growth": 1.5}},
 }
 
 
