@@ -40,8 +40,10 @@ def expand_level(table: dict | None) -> dict | None:
     """A ``[mesh]`` table with its ``level`` (if any) expanded: the level's values, then the table's own.
 
     ``level`` itself is kept, so that a scene written back and read again is the same scene. An unknown
-    level is left to the field's own check (which names the allowed ones).
+    level, or one that is not a string at all, is left to the field's own check (which names the
+    allowed ones).
     """
-    if not isinstance(table, dict) or table.get("level") not in RESOLUTION_LEVELS:
+    if not isinstance(table, dict) or not isinstance(table.get("level"), str) \
+            or table["level"] not in RESOLUTION_LEVELS:
         return table
     return {**RESOLUTION_LEVELS[table["level"]], **table}

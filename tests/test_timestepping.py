@@ -13,6 +13,7 @@ import pytest
 from netgen.geom2d import unit_square
 
 from ngslce.fields import FieldRequest, ProductSpace
+from ngslce.scene_run import Solver, TimeStepping
 from ngslce.timestepping import AlphaParameters, companion_requests
 from ngslce.transient import TransientSolver
 
@@ -31,11 +32,13 @@ class Oscillator:
         self.state = ng.GridFunction(space)
         self.scheme, self.solver_name = scheme, "umfpack"
         self.k, self.c = omega**2, damping
+        # the scene's own tables (their defaults for what the test does not set), so that a new option
+        # of the stepper needs no change here
         self.scene = SimpleNamespace(
-            time=SimpleNamespace(rho_inf=rho_inf, dt_initial=dt * 1e-3, dt_min=1e-12, dt_max=1.0,
-                                 tolerance=1e-4, adaptive=adaptive, predictor="quadratic"),
-            solver=SimpleNamespace(newton_tolerance=1e-12, max_iterations=5, reuse_jacobian=True,
-                                   newton_step_fraction=0.05, krylov_iterations=0))
+            time=TimeStepping(rho_inf=rho_inf, dt_initial=dt * 1e-3, dt_min=1e-12, dt_max=1.0,
+                              tolerance=1e-4, adaptive=adaptive, predictor="quadratic"),
+            solver=Solver(newton_tolerance=1e-12, max_iterations=5, reuse_jacobian=True,
+                          newton_step_fraction=0.05, krylov_iterations=0))
 
     def residual_form(self, view):
         form = ng.BilinearForm(self.product.space, symmetric=False)
