@@ -26,7 +26,8 @@
 # at each run's start (timings are comparable only on a quiet machine), `plot()` draws the figure. Modes:
 # "full" (1 s per run), "ci" (coarse, 0.03 s, two values of two knobs: exercises the script).
 #
-# **Cost (measured).** "full": 10 runs of 1 s, ~2-3 h on one core (the fine knobs dominate); "ci": ~1 min.
+# **Cost (measured).** "full": 13 runs of 1 s and two checks, about 2 h on the two cores (`--jobs 2`; the
+# fine-level check alone 23 min); "ci": ~1 min.
 # Run: `python studies/accuracy_cost.py [--ci] [--jobs 2] [-o DIR]`.
 
 # %%
@@ -39,6 +40,8 @@ import math
 import os
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+
+from ngslce.resolution import RESOLUTION_LEVELS
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
@@ -57,12 +60,15 @@ KNOBS = {
     "fluid h at the beam": ("mesh.fluid_h_beam", (0.25e-3, 0.1e-3)),
 }
 #: checks beside the knobs: name -> (fields changed from the default level, the knob whose finest value
-#: the errors are taken against). The runs that remeshed the water (mesh_motion.remesh_min_det = 0.3,
-#: once, at 0.09 s) are the ones off by 3-5 % in frequency; the same mesh without a remesh tells the
-#: remesh's share of a knob's error from the resolution's.
+#: the errors are taken against; None: the default level). The runs that remeshed the water
+#: (mesh_motion.remesh_min_det = 0.3, once, at 0.09 s) are the ones off by 3-5 % in frequency; the same
+#: meshes without a remesh tell the remesh's share of an error from the resolution's: the 12-along mesh,
+#: and the convergence study's fine level (which remeshes there at 0.09 s; min det reaches 0.287).
 CHECKS = {
     "beam elements along, water not remeshed": ({"mesh.beam_elements_along": 12,
                                                  "mesh_motion.remesh_min_det": 0.1}, "beam elements along"),
+    "fine level, water not remeshed": ({**{f"mesh.{k}": v for k, v in RESOLUTION_LEVELS["fine"].items()},
+                                        "mesh_motion.remesh_min_det": 0.1}, None),
 }
 CI_KNOBS = {"time tolerance": ("time.tolerance", (2e-3, 1e-3)),
             "beam elements along": ("mesh.beam_elements_along", (6, 8))}
@@ -169,7 +175,31 @@ def measure(path: Path) -> dict:
             "cycles": large.cycles if large is not None else 0,
             "cycles_end_s": float(large.t_end) if ends else None,
             # the water remeshed (mesh_motion.remesh_min_det): at what times (s)
-            "remesh_times_s": [float(x) for x in res["remeshes"]["time"]] if res.get("remeshes") else []}
+            "remesh_times_s": [float(x) for x in res["remeshes"]["time"]] if res.get("remeshes") else [],
+            # the regime cycle by cycle: runs whose regime ends at different times compare cycle for cycle
+            **_cycle_by_cycle(res, large)}
+
+
+def _cycle_by_cycle(res, large) -> dict:
+    """Periods (ms) and amplitudes (mm) of the regime's cycles, found as the verdict finds them."""
+    import numpy as np
+
+    from ngslce.cycles import find_cycles
+    from ngslce.summary import principal_motion
+    from ngslce.verdict import REST_FRACTION
+
+    if large is None:
+        return {"cycle_periods_ms": [], "cycle_amplitudes_mm": []}
+    ts = res["timeseries"]
+    t = np.asarray(ts["time"], dtype=float)
+    motion = principal_motion(t, np.asarray(ts["tip_displacement"], dtype=float), 0.25)
+    power = ts.get("absorbed_power")
+    power = None if power is None or len(power) != len(t) else np.asarray(power, dtype=float)
+    length = float(res["mesh"]["beam_x2"][-1])
+    cycles = find_cycles(t, motion, 2 * REST_FRACTION * length, power).select(
+        slice(large.first, large.first + large.cycles))
+    return {"cycle_periods_ms": [round(1e3 * float(x), 2) for x in cycles.period],
+            "cycle_amplitudes_mm": [round(1e3 * float(x), 3) for x in cycles.amplitude]}
 
 
 def table(output_dir=".", mode="full") -> list[dict]:
@@ -192,12 +222,17 @@ def table(output_dir=".", mode="full") -> list[dict]:
             continue
         finest[knob] = found[values[-1]]
         out.extend(record(knob, field, value, m, finest[knob]) for value, m in found.items())
+    default = measured({})
     for name, (changes, knob) in MODES[mode]["checks"].items():
         m = measured(changes)
-        if m is not None and knob in finest:
-            field = MODES[mode]["knobs"][knob][0]
-            extra = ", ".join(f"{f.rsplit('.', 1)[-1]} = {v:g}" for f, v in changes.items() if f != field)
-            out.append(record(f"{name} ({extra})", field, changes[field], m, finest[knob]))
+        ref = default if knob is None else finest.get(knob)
+        if m is None or ref is None:
+            continue
+        # the row's field and value: the knob's; for a check against the default level, the last change
+        field = MODES[mode]["knobs"][knob][0] if knob is not None else list(changes)[-1]
+        extra = ", ".join(f"{f.rsplit('.', 1)[-1]} = {v:g}" for f, v in changes.items() if f != field)
+        label = name if knob is None or not extra else f"{name} ({extra})"
+        out.append(record(label, field, changes[field], m, ref))
     return out
 
 
