@@ -100,8 +100,9 @@ class Solver:
                                        "(matrix-free), refactorising only when that fails; 0: take the "
                                        "kept factorisation's step as it is", ge=0, le=50)
     # 'refactorise' measured on the self-oscillating demo (studies/benchmarks/oscillation_cost.py, 2 s,
-    # 2 threads, one run each): GMRES iterations -36 %, factorisations +29 %, wall 168 s against 192 s,
-    # frequency within 0.25 %; the bridge's GMRES cost about as much as the factorisation it put off
+    # 2 threads, two batches): wall 133 vs 167 s and 168 vs 192 s against 'gmres', GMRES iterations
+    # -42 %, factorisations +18 %, frequency within 0.25 %: the bridge's GMRES iterations cost about
+    # what the factorisation they put off did
     on_new_dt: str = parameter("refactorise", "-", "transient steps, when dt changed: 'gmres' solves the "
                                "first step at the new dt on the kept factorisation (GMRES, if "
                                "krylov_iterations > 0) and refactorises if the next step keeps that dt; "

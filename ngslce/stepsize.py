@@ -32,9 +32,9 @@ DEAD_BAND = (0.8, 1.25)
 
 
 class StepController:
-    """Proposes step sizes from error estimates (internal time units; dt in ms). It keeps no state between steps: the error
-    of the previous accepted step is part of the integrator's history (:class:`ngslce.history.StepHistory`),
-    so that checkpoints and remeshes carry it.
+    """Proposes step sizes from error estimates (internal time units; dt in ms). It keeps no state
+    between steps: the error of the previous accepted step is part of the integrator's history
+    (:class:`ngslce.history.StepHistory`), so that checkpoints and remeshes carry it.
 
     Parameters
     ----------

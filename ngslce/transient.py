@@ -331,8 +331,9 @@ class TransientSolver:
             # The Jacobian carries the mass terms ~ 1/dt: built at dt_J, it is kept while dt/dt_J
             # stays in the band (see __init__), else refactorised now rather than after a wasted iteration
             built = self._dt_used_by_jacobian
-            # GMRES bridges the first step at a new dt; a dt that is kept (the step before used it
-            # too) gets its own factorisation, after which chord steps cost one back-substitution
+            # A new dt refactorises at once (solver.on_new_dt = "refactorise"), or GMRES bridges its
+            # first step ("gmres") and a dt that is kept (the step before used it too) gets its own
+            # factorisation; after it, chord steps cost one back-substitution
             new_dt = built is not None and dt != built
             kept_new_dt = self.newton.krylov is not None and new_dt and dt == h.last_dt
             if (built is None or kept_new_dt or (new_dt and self.refactorise_on_new_dt)
