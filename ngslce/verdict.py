@@ -53,7 +53,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .analysis import MIN_SAMPLES, _check_series, dominant_frequencies, secondary_frequency
-from .cycles import PERIOD_JUMP, REST_PERIODS, Regime, find_cycles, split_regimes
+from .cycles import PERIOD_JUMP, REST_PERIODS, Cycles, Regime, find_cycles, split_regimes
 from .envelope import MIN_CYCLES, Judgement, describe, fit_window, judge, needed_cycles
 
 REST_FRACTION = 5e-3  # of the beam length: 5x the integrator's 1e-3 relative error on mm-scale
@@ -82,6 +82,7 @@ class Verdict:
     leaning: str = ""  # when undecided: the side of the best fit, "static" or "oscillating"
     second_line: float | None = None  # Hz, strongest non-harmonic line above the 5 % floor (complex or not)
     second_line_shares: tuple[float, ...] = ()  # its amplitude / the first's: whole regime, 1st, 2nd half
+    record_cycles: Cycles | None = None  # every cycle of the record; a regime's are [first, first + cycles)
     # (0.0: below the floor in that window; a half too short for MIN_CYCLES of the line is left out)
 
     @property
@@ -128,10 +129,10 @@ class Verdict:
                 "second_line_share_max": max(self.second_line_shares, default=math.nan)}
 
 
-def _rest_verdict(word, reason, regimes, t, needed=0.0) -> Verdict:
+def _rest_verdict(word, reason, regimes, cycles, t, needed=0.0) -> Verdict:
     return Verdict(word, reason, 0, math.nan, None, 0.0, math.nan, math.nan, math.nan, "", needed,
                    tuple(regimes), np.empty(0), np.empty(0), float(t[-1]),
-                   "static" if word == "undecided" else "")
+                   "static" if word == "undecided" else "", record_cycles=cycles)
 
 
 def _second_line(t, y, t_start: float, peaks) -> tuple[float | None, tuple[float, ...]]:
@@ -211,13 +212,14 @@ def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None =
     if last.kind == "rest":
         if len(cycles):
             return _rest_verdict("static", f"at rest for {last.t_end - last.t_start:.3f} s since the "
-                                 f"last swing above {1e3 * a_rest:.3g} mm", regimes, t)
+                                 f"last swing above {1e3 * a_rest:.3g} mm", regimes, cycles, t)
         late = y[t >= 0.5 * (t[0] + t[-1])]
         if np.ptp(late) <= 2 * a_rest:
             return _rest_verdict("static", f"no swing above {1e3 * a_rest:.3g} mm, still over the "
-                                 "record's second half", regimes, t)
+                                 "record's second half", regimes, cycles, t)
         # moving without a single cycle: no time scale to judge by, so at least as long again
-        return _rest_verdict("undecided", "moving, but not one cycle yet", regimes, t, float(t[-1] - t[0]))
+        return _rest_verdict("undecided", "moving, but not one cycle yet", regimes, cycles, t,
+                             float(t[-1] - t[0]))
     part = cycles.select(slice(last.first, last.first + last.cycles))
     period = float(np.mean(part.period))
     scale = float(np.median(part.amplitude))
@@ -244,7 +246,7 @@ def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None =
     common = dict(cycles=len(part), frequency=frequency, amplitude=last.amplitude, a_inf=a_inf,
                   a_inf_sigma=sigma, decay_per_cycle=decay, envelope=label, regimes=tuple(regimes),
                   amplitudes=part.amplitude, periods=part.period, end_time=float(t[-1]),
-                  second_line=line, second_line_shares=shares)
+                  second_line=line, second_line_shares=shares, record_cycles=cycles)
     n = len(part)
     # a regime whose mean has moved by more than its swing in its last periods is ending (e.g. the beam
     # leaving a chatter at the light axis for another large cycle, which its turning points do not

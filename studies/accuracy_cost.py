@@ -177,27 +177,14 @@ def measure(path: Path) -> dict:
             # the water remeshed (mesh_motion.remesh_min_det): at what times (s)
             "remesh_times_s": [float(x) for x in res["remeshes"]["time"]] if res.get("remeshes") else [],
             # the regime cycle by cycle: runs whose regime ends at different times compare cycle for cycle
-            **_cycle_by_cycle(res, large)}
+            **_cycle_by_cycle(summary.verdict, large)}
 
 
-def _cycle_by_cycle(res, large) -> dict:
-    """Periods (ms) and amplitudes (mm) of the regime's cycles, found as the verdict finds them."""
-    import numpy as np
-
-    from ngslce.cycles import find_cycles
-    from ngslce.summary import principal_motion
-    from ngslce.verdict import REST_FRACTION
-
+def _cycle_by_cycle(verdict, large) -> dict:
+    """Periods (ms) and amplitudes (mm) of the regime's cycles, as the verdict found them."""
     if large is None:
         return {"cycle_periods_ms": [], "cycle_amplitudes_mm": []}
-    ts = res["timeseries"]
-    t = np.asarray(ts["time"], dtype=float)
-    motion = principal_motion(t, np.asarray(ts["tip_displacement"], dtype=float), 0.25)
-    power = ts.get("absorbed_power")
-    power = None if power is None or len(power) != len(t) else np.asarray(power, dtype=float)
-    length = float(res["mesh"]["beam_x2"][-1])
-    cycles = find_cycles(t, motion, 2 * REST_FRACTION * length, power).select(
-        slice(large.first, large.first + large.cycles))
+    cycles = verdict.record_cycles.select(slice(large.first, large.first + large.cycles))
     return {"cycle_periods_ms": [round(1e3 * float(x), 2) for x in cycles.period],
             "cycle_amplitudes_mm": [round(1e3 * float(x), 3) for x in cycles.amplitude]}
 
