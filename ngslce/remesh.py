@@ -14,10 +14,12 @@ State transfer, field by field:
   element by element. The displacement is then re-based on the new reference, d_new = d_old + x_old -
   x_new, whose bilinear part is the vertex values: the vertex dofs of d become 0 and the high-order dofs
   keep the curvature of the current beam.
-* **water** (v, its rate, the mesh velocity, pf) — interpolated from the old fields at the current
-  positions: NGSolve's point location ignores ``SetDeformation``, so the old mesh is copied with its
-  vertices moved to their current positions (straight-sided; the curvature of the old elements is not
-  represented, an O(h^2 |grad^2 d|) shift of the sample points) and ``GridFunction.Set`` projects from it.
+* **water** (v, its rate, the mesh velocity, pf) — sampled in the old mesh's curved, deformed
+  geometry (each new point located by Newton's method on X + d(X) = x, from its place in a copy of the
+  old mesh straightened at its current vertices) and projected in L2 onto the new water, the beam's and
+  the interface's dofs fixed (:mod:`ngslce.water_transfer`). The water's d is the new mesh's relaxed
+  one (:func:`relax_mesh`), solved before the water is sampled so that the sample points are the new
+  water's current positions.
 
 Every remesh is recorded by the caller (time, quality before and after, sizes) in the results.
 """
@@ -36,6 +38,7 @@ from netgen.meshing import Mesh as NetgenMesh
 from . import units
 from .fields import build_space
 from .frame import MaterialFrame
+from .water_transfer import CurvedSampler, WaterProjection, evaluate_at, in_beam
 from .geometry.regions import BEAM, FLUID
 from .geometry.tank import fluid_netgen_mesh_around, merge_beam_and_fluid
 
@@ -144,15 +147,14 @@ class StateTransfer:
         start = new.product.dof_range("d").start
         self.beam_vertex_d = np.array([start + i for v in range(len(old.grid.points()))
                                        for i in d.GetDofNrs(ng.NodeId(ng.VERTEX, v))])
-        # the old mesh with its vertices at their current positions, and the old space on it
+        # the old mesh with its vertices at their current positions, and the old space on it: where the
+        # Newton location of a sample point starts (and its fallback, which is logged)
         moved = vertex_positions(old.mesh) + vertex_displacements(old)
         arrays = old.mesh_arrays if old.mesh_arrays is not None else mesh_arrays(old.mesh.ngmesh)
         inverted = _inverted_triangles(arrays, moved)
         if inverted:
-            # the straight copy misplaces the sample points there (the water's fields get a spatial
-            # error there); remeshing earlier (a higher remesh_min_det) avoids it
-            log.warning("remeshing: %d triangles of the old mesh are inverted when straightened at the current "
-                        "positions; the water's fields are sampled approximately there", inverted)
+            log.info("remeshing: %d triangles of the old mesh are inverted when straightened at the current "
+                     "positions (the sample points are located on the curved mesh)", inverted)
         self.moved_mesh = ng.Mesh(mesh_from_arrays(arrays, moved))
         self.moved_product = build_space(self.moved_mesh, list(old.product.requests.values()))
         same = self.moved_product.space.ndof == old.product.space.ndof and all(
@@ -160,28 +162,85 @@ class StateTransfer:
             for el in self.moved_mesh.Elements(ng.VOL))
         if not same:
             raise RuntimeError("remeshing: the moved copy of the old mesh numbers its dofs differently")
+        self.reference = []  # the old reference coordinates as P1 functions on the straightened copy
+        for c in range(2):
+            g = ng.GridFunction(ng.H1(self.moved_mesh, order=1))
+            g.vec.FV().NumPy()[:] = vertex_positions(old.mesh)[:, c]
+            self.reference.append(g)
+        self.water = {name: req for name, req in new.product.requests.items() if FLUID in req.regions}
+        fixed = np.union1d(self.new_idx, new.product.fixed_dofs())
+        self.projection = WaterProjection(new, self.water, fixed) if self.water else None
+        self.sampler = CurvedSampler(old, self._straightened_guess)
+        self.placed = None
+
+    def _straightened_guess(self, x: np.ndarray) -> np.ndarray:
+        """Old reference positions (mm) of current positions ``x``, on the straightened copy (x itself
+        outside it)."""
+        points = self.moved_mesh(x[:, 0], x[:, 1])
+        inside = points["nr"] >= 0
+        out = np.array(x, dtype=float)
+        for c in range(2):
+            out[inside, c] = evaluate_at(self.reference[c], points[inside], 1)[:, 0]
+        return out
+
+    def place_water(self) -> None:
+        """Locate the new water's sample points (at its current positions, x + d_new with the new model's
+        d as it is now, i.e. relaxed) in the old mesh; :meth:`__call__` needs this first."""
+        if self.projection is None:
+            return
+        d_new = self.new.product.component(self.new.state, "d")
+        x = self.projection.points(d_new)
+        points, located = self.sampler.locate(x)
+        straight = self.moved_mesh(x[:, 0], x[:, 1])
+        beam = in_beam(points, self.old.mesh)
+        lost = int(np.sum(~located))
+        if lost:
+            log.warning("remeshing: %d of %d sample points of the water were not located on the old curved mesh; "
+                        "they take the straightened copy's values", lost, len(x))
+        self.placed = (points, straight, located, beam)
+        self.relaxed = self.new.state.vec.FV().NumPy().copy()
+        r = self.new.product.dof_range("d")
+        self.water_d = np.setdiff1d(np.arange(r.start, r.stop), np.union1d(self.new_idx, self.fixed_water))
+
+    def beam_copy(self, old_vec, kind: str) -> np.ndarray:
+        """A new-space vector holding the beam's (and the interface's) dofs exactly, zeros elsewhere."""
+        data = np.zeros(self.new.product.space.ndof)
+        data[self.new_idx] = old_vec.FV().NumPy()[self.old_idx]
+        if kind == "state":
+            data[self.beam_vertex_d] = 0.0  # d_new = d_old + x_old - x_new vanishes at the nodes
+        return data
 
     def __call__(self, old_vec, kind: str):
-        """A new-space vector (numpy) from an old one (BaseVector); kind "state" (d re-based, d = 0 in
-        the water) or "rate"."""
-        new_gf = ng.GridFunction(self.new.product.space)
-        old_gf = ng.GridFunction(self.moved_product.space)
-        old_gf.vec.data = old_vec
-        fluid = self.new.mesh.Materials(FLUID)
-        for name, req in self.new.product.requests.items():
-            if FLUID not in req.regions or (name == "d" and kind == "state"):
-                continue  # the water's d restarts from the new (current) reference
-            target = self.new.product.component(new_gf, name)
-            target.Set(self.moved_product.component(old_gf, name), definedon=fluid)
-        data, old = new_gf.vec.FV().NumPy(), old_vec.FV().NumPy()
+        """A new-space vector (numpy) from an old one (BaseVector); kind "state" (d re-based; the water's
+        d the relaxed one of :meth:`place_water`) or "rate"."""
         # the water's Dirichlet dofs (tank walls and top) hold no projected value: their boundary data
         # are homogeneous, or written by the model's set_time (an inflow) -- a projected rate there
         # would drift the walls (see TransientSolver._predict)
-        data[self.fixed_water] = 0.0
-        data[self.new_idx] = old[self.old_idx]  # the beam's (and the interface's) dofs, exactly
+        data = self.beam_copy(old_vec, kind)
+        if self.projection is None:
+            return data
+        if self.placed is None:
+            raise RuntimeError("StateTransfer: place_water() locates the water's sample points first")
+        points, straight, located, beam = self.placed
+        old_gf = ng.GridFunction(self.old.product.space)
+        old_gf.vec.data = old_vec
+        moved_gf = ng.GridFunction(self.moved_product.space)
+        moved_gf.vec.data = old_vec
+        values = {}
+        for name, req in self.water.items():
+            dim = 2 if req.kind == "vector-h1" else 1
+            # a field of the water alone (pf) is not defined where a point fell into the old beam (the
+            # curved beam's bulge off the new polygon): the straightened copy's water is sampled there
+            fallback = ~located | (beam & (BEAM not in req.regions))
+            array = np.zeros((len(located), dim))
+            array[~fallback] = evaluate_at(self.old.product.component(old_gf, name), points[~fallback], dim)
+            spare = fallback & (straight["nr"] >= 0)
+            array[spare] = evaluate_at(self.moved_product.component(moved_gf, name), straight[spare], dim)
+            values[name] = array
+        data = self.projection.project(values, data)
         if kind == "state":
-            data[self.beam_vertex_d] = 0.0  # d_new = d_old + x_old - x_new vanishes at the nodes
-        return data.copy()
+            data[self.water_d] = self.relaxed[self.water_d]
+        return data
 
 
 def _inverted_triangles(arrays: dict, points: np.ndarray) -> int:
@@ -246,8 +305,11 @@ def remesh_model(model):
     t0 = time.perf_counter()
     new = Model(model.scene, remeshed=new_mesh_around_current_beam(model))
     transfer = StateTransfer(model, new)
-    new.state.vec.FV().NumPy()[:] = transfer(model.state.vec, "state")
+    # the mesh equation first (it involves d alone), so that the water is sampled at its current positions
+    new.state.vec.FV().NumPy()[:] = transfer.beam_copy(model.state.vec, "state")
     relax_mesh(new)
+    transfer.place_water()
+    new.state.vec.FV().NumPy()[:] = transfer(model.state.vec, "state")
     new.update_shadow()
     seconds = time.perf_counter() - t0
     log.info("remesh %d: %d elements, %d dofs, min det %.3f (%.2f s)", new.remesh_count, new.mesh.ne,

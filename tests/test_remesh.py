@@ -3,7 +3,8 @@
 The beam's fields are carried over exactly (same connectivity, same polynomials of each element's local
 coordinates) and its material configuration by the frame of ngslce.frame, so a remesh of an equilibrium
 must leave the beam in equilibrium and in place: that is checked to round-off. The water's fields are
-interpolated (their error is a spatial one, checked in the transient tests against the time error).
+sampled in the old mesh's curved geometry and projected (checked on a velocity known in the current
+configuration, and in the transient tests against the time error).
 The stress-free arc actuation (doc/design.md §4) gives bent shapes with a known answer.
 """
 
@@ -16,6 +17,7 @@ import pytest
 
 from ngslce.diagnostics import outline_reference_points
 from ngslce.fields import FieldView
+from ngslce.geometry.regions import FLUID
 from ngslce.newton import NewtonSolver
 from ngslce.remesh import remesh_model
 from ngslce.scene import loads_scene
@@ -88,6 +90,63 @@ def test_solving_again_after_a_remesh_finds_the_same_equilibrium(bent_90):
     assert np.abs(new.current_positions(ref) - old.current_positions(ref)).max() < 1e-9
     # the fresh mesh is better than the one it replaced (0.62 at 90 deg, measured)
     assert new.mesh_min_det() > old.mesh_min_det() + 0.2
+
+
+def _water_error(model, velocity, f):
+    """|v - f(x + d)| over the water in the current configuration (L2)."""
+    d = model.product.component(model.state, "d")
+    e = velocity - f(ng.x + d[0], ng.y + d[1])
+    return ng.Integrate(ng.Det(ng.Id(2) + ng.Grad(d)) * ng.InnerProduct(e, e) * ng.dx(FLUID), model.mesh) ** 0.5
+
+
+def test_the_water_is_sampled_in_its_curved_deformed_geometry(bent_90):
+    """A velocity known in the current configuration, f(x) (smooth, zero on the tank's walls), survives a
+    remesh to the error of representing it on the two meshes, and better than sampling the old mesh
+    straightened at its vertices (how the water was carried until 2026-12-22).
+
+    Measured (90 deg, min det 0.62; f of wavelength ~120 mm times a wall bubble): representation on the
+    old mesh 1.04e-2, on the new 5.9e-3; the curved transfer 9.8e-3, the straightened 6.2e-2 (|f| 14).
+    """
+    old = bent_90
+    saved = old.state.vec.CreateVector()
+    saved.data = old.state.vec
+    points = np.array([old.mesh[ng.NodeId(ng.VERTEX, i)].point for i in range(old.mesh.nv)])
+    (x0, y0), (x1, y1) = points.min(0), points.max(0)
+
+    def f(x, y):
+        bubble = 16 * (x - x0) * (x1 - x) * (y - y0) * (y1 - y) / ((x1 - x0) * (y1 - y0)) ** 2
+        return bubble * ng.CF((ng.sin(0.05 * y) + 0.3 * ng.cos(0.05 * x), ng.cos(0.035 * x) * ng.sin(0.065 * y)))
+
+    try:
+        with ng.TaskManager():
+            d = old.product.component(old.state, "d")
+            v_old = old.product.component(old.state, "v")
+            v_old.Set(f(ng.x + d[0], ng.y + d[1]))
+            represented_old = _water_error(old, v_old, f)
+            new, transfer, _ = remesh_model(old)
+            v_new = new.product.component(new.state, "v")
+            carried = _water_error(new, v_new, f)
+            best = ng.GridFunction(new.product.space)
+            d_new = new.product.component(new.state, "d")
+            new.product.component(best, "v").Set(f(ng.x + d_new[0], ng.y + d_new[1]))
+            represented_new = _water_error(new, new.product.component(best, "v"), f)
+            # the former transfer: the old fields on the straightened copy, set onto the new water
+            straight = ng.GridFunction(new.product.space)
+            moved = ng.GridFunction(transfer.moved_product.space)
+            moved.vec.data = old.state.vec
+            new.product.component(straight, "v").Set(transfer.moved_product.component(moved, "v"),
+                                                     definedon=new.mesh.Materials(FLUID))
+            straightened = _water_error(new, new.product.component(straight, "v"), f)
+    finally:
+        old.state.vec.data = saved
+    print(f"\nrepresentation {represented_old:.3e} old / {represented_new:.3e} new mesh; carried "
+          f"{carried:.3e}, straightened {straightened:.3e}")
+    assert transfer.placed[2].all()  # every sample point located on the curved mesh
+    # the transfer adds no error of its own beyond representing f on either mesh (a sum of the two
+    # bounds an interpolant carried through an L2 projection, up to the projection's constant ~1)
+    assert carried < represented_old + represented_new
+    # and the straightened copy's geometric error is what it removes (measured 6x)
+    assert straightened > 3 * carried
 
 
 def test_remesh_of_the_undeformed_state_is_the_identity():
