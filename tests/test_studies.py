@@ -185,3 +185,22 @@ def test_calibration_study_ci_mode_and_its_fit(tmp_path):
     short = cal.fit([(2.8, 8.4), (3.0, 8.8)])
     assert not short["reached"] and short["scale"] == 3.0 and short["slope_hz_per_unit_scale"] == pytest.approx(2.0)
     assert cal.fit([]) is None
+
+
+def test_remesh_transfer_study_ci_mode():
+    """The remesh study on the CI mesh (2 ms in: the mesh hardly deformed, but the water already moving):
+    every sample point located on the curved old mesh, and the L2 projection keeping the water's
+    momentum where the former straightened sampling did not."""
+    study = load("remesh_transfer")
+    result = study.measure("ci")
+    assert result["located_fraction"] == 1.0 and result["dofs_after"] > 0
+    curved, former = result["change_curved"], result["change_straightened"]
+    print(f"\nmomentum changes by {curved['momentum_change_of_its_magnitude']:.2%} (former "
+          f"{former['momentum_change_of_its_magnitude']:.2%}), kinetic energy by {curved['kinetic']:.2%}")
+    # the projection conserves int v . w for every free w; the constants are not among them (the
+    # interface's and the walls' dofs are fixed), so momentum changes by the interface layer's share:
+    # measured 0.96 % of its magnitude (the former transfer 5.4 %); the bound leaves 3x for the mesh
+    assert curved["momentum_change_of_its_magnitude"] < 0.03
+    assert former["momentum_change_of_its_magnitude"] > 2 * curved["momentum_change_of_its_magnitude"]
+    # the kinetic energy: the projection's error of a field the new mesh represents (measured -0.5 %)
+    assert abs(curved["kinetic"]) < 0.02
