@@ -8,7 +8,9 @@ the backflow stabilisation is exercised). The body force is derived symbolically
 with CoefficientFunction.Diff; its leaves are the coordinates of the *current* points, so the same code
 serves (a) the fixed mesh, x = X, and (b) an ALE mesh, x = X + d(X), with a prescribed displacement d
 that moves the left, right and top sides by up to 0.3 (min J = 0.73), and (c) the same map moving with
-the mesh velocity w = 2 d while the flow is steady in space (the ALE rate of v is then grad_x v w).
+the mesh velocity w = 2 d while the flow is steady in space (the ALE rate of v is then grad_x v w;
+for Stokes too, whose rate at fixed x is partial_t v|_X - grad_x v w: without that term, measured rates
+-0.07 / -0.01 / 0.01).
 
 Errors are measured in the physical domain (J dX); rates are least-squares fits of log error against
 log h over Netgen meshes with h = 1/4 ... 1/32 (k = 2, 3; k = 4 from 1/8, marked slow). Tolerance: the
@@ -168,7 +170,7 @@ def fitted_rate(h, e) -> float:
 
 
 CASES = [(model, k, ale, False) for model in ("stokes", "navier-stokes") for k in (2, 3, 4)
-         for ale in (False, True)] + [("navier-stokes", 2, True, True)]
+         for ale in (False, True)] + [("navier-stokes", 2, True, True), ("stokes", 2, True, True)]
 
 
 def _case(model, k, ale, moving):

@@ -8,7 +8,13 @@ In the current fluid domain :math:`\Omega_f(t)` the fluid obeys (eq. 15; eq. 21 
         = \nabla_x\cdot\boldsymbol\sigma, \qquad \nabla_x\cdot\mathbf v = 0, \qquad
     \boldsymbol\sigma = 2\eta\,\operatorname{sym}\nabla_x\mathbf v - p_f\,\mathbf I,
 
-with the mesh velocity :math:`\mathbf w = \partial_t\mathbf d`. The paper writes the stress as
+with the mesh velocity :math:`\mathbf w = \partial_t\mathbf d`. Stokes (``model = "stokes"``) drops the
+convection but keeps the mesh's share of the ALE rate, :math:`\rho_f(\partial_t\mathbf v|_{\mathbf X} -
+\nabla_x\mathbf v\,\mathbf w)`: that is :math:`\rho_f\,\partial_t\mathbf v` at fixed x. Without it
+(ngslce before 2026-12-22) the inertia followed the mesh points, and the flow depended on how the
+mesh moved: a remesh, which changes that motion, moved the large cycles of the Fig. 5 scene by +4 %
+in frequency, and the manufactured solution on a moving mesh (tests/test_fluid_mms.py) did not
+converge at all (rates -0.07 / -0.01 / 0.01). The paper writes the stress as
 :math:`\eta\operatorname{sym}\nabla\mathbf v - p_f\mathbf I`; we read it as the standard Newtonian law
 above (factor 2 on the symmetric gradient), which is what COMSOL's laminar-flow interface implements.
 The interface traction on the beam, eq. (17), is :math:`-\boldsymbol\sigma\mathbf n_b` with this
@@ -226,6 +232,10 @@ class Fluid:
         inertia = view.velocity(self.velocity)
         if self.convective:
             inertia = inertia + self.convection_term(v, grad_v, v - view.velocity(self.displacement) if ale else v)
+        elif ale:
+            # Stokes' partial_t v at fixed x, written at the mesh's points: partial_t v|_X - grad_x v w.
+            # Without it the inertia follows the mesh, and the flow depends on how the mesh moves
+            inertia = inertia - grad_v * view.velocity(self.displacement)
         form = J * (self.density * inertia * phi + ng.InnerProduct(self.stress(grad_v, p), grad_phi)) * dx
         # incompressibility at t_{n+1}
         grad_v_new = view.new_gradient(self.velocity)
