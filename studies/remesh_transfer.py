@@ -27,8 +27,13 @@
 #
 # **Result.** doc/accuracy_cost.md (the remesh paragraph), from doc/data/remesh_transfer.json.
 #
-# **Cost (measured).** "full" ~8 min of one core (the 93 ms before the remesh); "ci" ~1 min.
-# Run: `python studies/remesh_transfer.py [--ci]`.
+# With ``--runs DIR`` it also makes (or reads) four of accuracy_cost.py's 1 s runs -- the default level,
+# the 12-along mesh remeshed and not remeshed, the fine level not remeshed -- and records their first
+# regime of large cycles (accuracy_cost.measure): whether a remesh moves them.
+#
+# **Cost (measured).** "full" ~8 min of one core (the 93 ms before the remesh), with ``--runs`` some
+# 40 min more on the two cores (the fine level's run ~25 min); "ci" ~1 min.
+# Run: `python studies/remesh_transfer.py [--ci] [--runs DIR]`.
 
 # %%
 from __future__ import annotations
@@ -130,11 +135,39 @@ def measure(mode="full") -> dict:
 
 
 # %%
+#: accuracy_cost.py's runs that tell a remesh's effect on the large cycles (1 s each): the default level,
+#: the 12-along mesh remeshed (at 0.09 s) and not (remesh_min_det 0.1), the fine level not remeshed
+RUNS = ["default", "beam_elements_along=12", "beam_elements_along=12,remesh_min_det=0.1",
+        "beam_elements_along=36,beam_elements_across=4,fluid_order=3,fluid_h_beam=0.0002,remesh_min_det=0.1"]
+
+
+def run_cycles(output_dir, jobs: int = 2) -> list[dict]:
+    """Make the :data:`RUNS` that ``output_dir`` lacks (accuracy_cost's own runner: skipped when
+    complete, resumed when interrupted) and measure each one's first regime of large cycles."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    Path(output_dir).mkdir(parents=True, exist_ok=True)
+    every = accuracy_cost.runs("full")
+    work = [(name, every[name], "full", str(output_dir)) for name in RUNS]
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        paths = list(pool.map(accuracy_cost._run_one, work))
+    rows = []
+    for name, path in zip(RUNS, paths):
+        m = accuracy_cost.measure(Path(path))
+        rows.append({"run": name, **{k: m[k] for k in ("dofs", "steps", "wall_s", "frequency_hz", "amplitude_mm",
+                                                        "cycles", "cycles_end_s", "remesh_times_s")}})
+    return rows
+
+
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description="the water's energy and momentum across a remesh")
     parser.add_argument("--ci", action="store_true")
+    parser.add_argument("--runs", metavar="DIR", help="also the 1 s runs of RUNS in DIR (made if missing, "
+                        "two at a time): the large cycles with and without a remesh")
     args = parser.parse_args()
     result = measure("ci" if args.ci else "full")
+    if args.runs and not args.ci:
+        result["runs"] = run_cycles(args.runs)
     print(json.dumps(result, indent=1))
     if not args.ci:
         (DOC_DATA / "remesh_transfer.json").write_text(json.dumps(result, indent=1) + "\n")
