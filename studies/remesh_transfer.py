@@ -27,12 +27,12 @@
 #
 # **Result.** doc/accuracy_cost.md (the remesh paragraph), from doc/data/remesh_transfer.json.
 #
-# With ``--runs DIR`` it also makes (or reads) four of accuracy_cost.py's 1 s runs -- the default level,
-# the 12-along mesh remeshed and not remeshed, the fine level not remeshed -- and records their first
-# regime of large cycles (accuracy_cost.measure): whether a remesh moves them.
+# With ``--runs DIR`` it also makes (or reads) three of accuracy_cost.py's 1 s runs -- the default level,
+# the 12-along mesh remeshed and not remeshed -- and records their first regime of large cycles
+# (accuracy_cost.measure): whether a remesh moves them.
 #
 # **Cost (measured).** "full" ~8 min of one core (the 93 ms before the remesh), with ``--runs`` some
-# 40 min more on the two cores (the fine level's run ~25 min); "ci" ~1 min.
+# 12 min more on the two cores; "ci" ~1 min.
 # Run: `python studies/remesh_transfer.py [--ci] [--runs DIR]`.
 
 # %%
@@ -136,9 +136,8 @@ def measure(mode="full") -> dict:
 
 # %%
 #: accuracy_cost.py's runs that tell a remesh's effect on the large cycles (1 s each): the default level,
-#: the 12-along mesh remeshed (at 0.09 s) and not (remesh_min_det 0.1), the fine level not remeshed
-RUNS = ["default", "beam_elements_along=12", "beam_elements_along=12,remesh_min_det=0.1",
-        "beam_elements_along=36,beam_elements_across=4,fluid_order=3,fluid_h_beam=0.0002,remesh_min_det=0.1"]
+#: the 12-along mesh remeshed (min det below 0.3) and not (remesh_min_det 0.1)
+RUNS = ["default", "beam_elements_along=12", "beam_elements_along=12,remesh_min_det=0.1"]
 
 
 def run_cycles(output_dir, jobs: int = 2) -> list[dict]:
