@@ -10,14 +10,18 @@
 # # What a remesh does to the water at the instant it is made
 #
 # **What it shows.** When the ALE map degrades the water is meshed anew and its fields carried over
-# (ngslce.remesh). A remesh happens once in a run, at an instant, and it changes the answer for the rest
-# of the run: on the strongly driven Fig. 5 case the large first-mode cycles after one remesh ran 4 %
-# faster and 8 % larger than without it (doc/accuracy_cost.md) when the water was sampled on the old mesh
-# straightened at its vertices. This study makes the remesh of that run -- the 12-elements-along mesh
-# at 50,000 mW/cm^2, at the step where min det of the ALE map first falls below 0.3 -- and measures the
-# water's kinetic energy, momentum and divergence before and after, for the transfer as it is
-# (sampled in the old mesh's curved, deformed geometry and projected in L2: ngslce.water_transfer) and
-# for the former one (rebuilt here: the straightened copy's fields set onto the new water).
+# (ngslce.remesh). A remesh happens at an instant and should change the rest of the run by a spatial
+# error only. On the strongly driven Fig. 5 case, one remesh moved the following large first-mode cycles
+# by +4 % in frequency and +8 % in amplitude (doc/accuracy_cost.md, before 2026-12-22). Two things were
+# found: the water was sampled on the old mesh straightened at its vertices (it lost 2.8 % of its kinetic
+# energy), and -- the cause of the shift -- Stokes' inertia followed the mesh points (ngslce.physics.fluid),
+# so a remesh, which changes how the mesh moves, changed the model. This study measures both, on the
+# 12-elements-along mesh at 50,000 mW/cm^2: (1) at the step where min det of the ALE map first falls
+# below 0.3 (or at 0.3 s), the water's kinetic energy, momentum and divergence before and after the
+# remesh, for the transfer as it is (sampled in the old mesh's curved, deformed geometry and projected
+# in L2: ngslce.water_transfer) and for the former one (rebuilt here: the straightened copy's fields
+# set onto the new water); (2) the same run remeshed by hand at 0.06 s against itself unremeshed to
+# 0.25 s: the tip's largest difference, against the range it sweeps.
 #
 # **How.** The scene is accuracy_cost.py's (one knob changed: 12 elements along), run with remeshing
 # off until min det < 0.3 (the default threshold), then `remesh_model`. The integrals are over the
@@ -25,15 +29,11 @@
 # units: mm, ms; only ratios are quoted). Modes: "full" and "ci" (the coarse CI mesh, a few ms: the
 # mesh is hardly deformed then, it exercises the script).
 #
-# **Result.** doc/accuracy_cost.md (the remesh paragraph), from doc/data/remesh_transfer.json.
+# **Result.** doc/status.md (the Stokes inertia section), from doc/data/remesh_transfer.json.
 #
-# With ``--runs DIR`` it also makes (or reads) three of accuracy_cost.py's 1 s runs -- the default level,
-# the 12-along mesh remeshed and not remeshed -- and records their first regime of large cycles
-# (accuracy_cost.measure): whether a remesh moves them.
-#
-# **Cost (measured).** "full" ~8 min of one core (the 93 ms before the remesh), with ``--runs`` some
-# 12 min more on the two cores; "ci" ~1 min.
-# Run: `python studies/remesh_transfer.py [--ci] [--runs DIR]`.
+# **Cost (measured).** "full" ~8 min of one core (the 93 ms before the remesh), the invariance
+# pair ~5 min on the two cores; "ci" ~2 min.
+# Run: `python studies/remesh_transfer.py [--ci]`.
 
 # %%
 from __future__ import annotations
@@ -135,38 +135,55 @@ def measure(mode="full") -> dict:
 
 
 # %%
-#: accuracy_cost.py's runs that tell a remesh's effect on the large cycles (1 s each): the default level,
-#: the 12-along mesh remeshed (min det below 0.3) and not (remesh_min_det 0.1)
-RUNS = ["default", "beam_elements_along=12", "beam_elements_along=12,remesh_min_det=0.1"]
+#: s: the forced remesh of :func:`remesh_invariance` and the end of its comparison
+INVARIANCE = {"full": (0.06, 0.25), "ci": (2e-3, 4e-3)}
 
 
-def run_cycles(output_dir, jobs: int = 2) -> list[dict]:
-    """Make the :data:`RUNS` that ``output_dir`` lacks (accuracy_cost's own runner: skipped when
-    complete, resumed when interrupted) and measure each one's first regime of large cycles."""
+def tip_history(mode: str, remesh_at: float | None) -> np.ndarray:
+    """(time s, tip x, tip y mm) after every step to the mode's end, remeshed by hand at ``remesh_at``."""
+    import ngsolve as ng
+    from ngslce.driver import advance, remesh_solver
+    from ngslce.simulation import Model
+    from ngslce.transient import TransientSolver
+
+    start, end = INVARIANCE[mode]
+    solver = TransientSolver(Model(scene(mode)))
+    rows = []
+
+    def observe(s, _record):
+        rows.append((1e-3 * s.history.time, *s.model.tip_displacement()))
+
+    with ng.TaskManager():
+        solver.initialize()
+        solver = advance(solver, start * 1e3, observer=observe)
+        if remesh_at is not None:
+            solver = remesh_solver(solver)
+        solver = advance(solver, end * 1e3, observer=observe)
+    return np.array(rows)
+
+
+def remesh_invariance(mode="full") -> dict:
+    """The same run remeshed by hand at the mode's start time and not at all (two processes): the tip's
+    largest difference after the remesh, against the range it sweeps there (mm)."""
     from concurrent.futures import ProcessPoolExecutor
 
-    Path(output_dir).mkdir(parents=True, exist_ok=True)
-    every = accuracy_cost.runs("full")
-    work = [(name, every[name], "full", str(output_dir)) for name in RUNS]
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        paths = list(pool.map(accuracy_cost._run_one, work))
-    rows = []
-    for name, path in zip(RUNS, paths):
-        m = accuracy_cost.measure(Path(path))
-        rows.append({"run": name, **{k: m[k] for k in ("dofs", "steps", "wall_s", "frequency_hz", "amplitude_mm",
-                                                        "cycles", "cycles_end_s", "remesh_times_s")}})
-    return rows
+    start, end = INVARIANCE[mode]
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        plain, remeshed = pool.map(tip_history, [mode, mode], [None, start])
+    t = np.linspace(start, end, 200)
+    track = lambda h: np.column_stack([np.interp(t, h[:, 0], h[:, c]) for c in (1, 2)])  # noqa: E731
+    difference = np.linalg.norm(track(remeshed) - track(plain), axis=1)
+    sweep = np.ptp(track(plain), axis=0)
+    return {"remesh_at_s": start, "until_s": end, "max_tip_difference_mm": float(difference.max()),
+            "tip_difference_at_end_mm": float(difference[-1]), "tip_range_mm": [float(x) for x in sweep]}
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description="the water's energy and momentum across a remesh")
     parser.add_argument("--ci", action="store_true")
-    parser.add_argument("--runs", metavar="DIR", help="also the 1 s runs of RUNS in DIR (made if missing, "
-                        "two at a time): the large cycles with and without a remesh")
     args = parser.parse_args()
     result = measure("ci" if args.ci else "full")
-    if args.runs and not args.ci:
-        result["runs"] = run_cycles(args.runs)
+    result["invariance"] = remesh_invariance("ci" if args.ci else "full")
     print(json.dumps(result, indent=1))
     if not args.ci:
         (DOC_DATA / "remesh_transfer.json").write_text(json.dumps(result, indent=1) + "\n")
