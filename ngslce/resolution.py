@@ -14,14 +14,15 @@ tolerance 5e-4):
   but within 2.2 % and 2.5 % only when strongly driven, at about a third of its cost per simulated
   second; how long the large first cycles last before that state differs between the two levels.
 - ``fine`` (36 x 4, fluid P3, 0.2 mm at the beam; 26.3k dofs): the reference of that comparison. In
-  these scenes it remeshes the water once, early, and a remesh by itself moves the large first-mode
-  cycles' frequency by ~4 % (doc/accuracy_cost.md), so part of the default/fine difference is the
-  remesh's.
+  these scenes it remeshed the water once, early, and until 2026-12-22 a remesh moved the large
+  first-mode cycles' frequency by ~4 % (doc/accuracy_cost.md: Stokes' inertia followed the mesh,
+  fixed since), so part of the default/fine difference was the remesh's.
 - ``extra-fine`` (48 x 5, fluid P3, 0.1 mm at the beam; 37.3k dofs): resolves the 60 um viscous layer
   of the ~88 Hz motion; a check beyond the criterion.
 
-The numbers above are quoted from doc/data/convergence.json as written on 2026-12-21; the file is the
-record.
+The numbers above are quoted from doc/data/convergence.json as written on 2026-12-21, before the
+Stokes inertia was fixed (doc/status.md); the file is the record, and the levels' errors are to be
+measured again.
 """
 
 from __future__ import annotations
