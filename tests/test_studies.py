@@ -199,8 +199,12 @@ def test_remesh_transfer_study_ci_mode():
           f"{former['momentum_change_of_its_magnitude']:.2%}), kinetic energy by {curved['kinetic']:.2%}")
     # the projection conserves int v . w for every free w; the constants are not among them (the
     # interface's and the walls' dofs are fixed), so momentum changes by the interface layer's share:
-    # measured 0.96 % of its magnitude (the former transfer 5.4 %); the bound leaves 3x for the mesh
+    # measured 0.98 % of its magnitude (the former transfer 5.4 %); the bound leaves 3x for the mesh
     assert curved["momentum_change_of_its_magnitude"] < 0.03
     assert former["momentum_change_of_its_magnitude"] > 2 * curved["momentum_change_of_its_magnitude"]
     # the kinetic energy: the projection's error of a field the new mesh represents (measured -0.5 %)
     assert abs(curved["kinetic"]) < 0.02
+    # remeshed by hand at 2 ms against unremeshed to 4 ms: a change of the coarse CI mesh's size
+    # (measured 3.6 % of the range the tip sweeps; the full mode's 12-along mesh: doc/data)
+    pair = study.remesh_invariance("ci")
+    assert pair["max_tip_difference_mm"] < 0.1 * max(pair["tip_range_mm"])
