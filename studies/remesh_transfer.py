@@ -162,14 +162,17 @@ def tip_history(mode: str, remesh_at: float | None) -> np.ndarray:
     return np.array(rows)
 
 
-def remesh_invariance(mode="full") -> dict:
-    """The same run remeshed by hand at the mode's start time and not at all (two processes): the tip's
-    largest difference after the remesh, against the range it sweeps there (mm)."""
+def remesh_invariance(mode="full", jobs: int = 2) -> dict:
+    """The same run remeshed by hand at the mode's start time and not at all (on ``jobs`` processes):
+    the tip's largest difference after the remesh, against the range it sweeps there (mm)."""
     from concurrent.futures import ProcessPoolExecutor
 
     start, end = INVARIANCE[mode]
-    with ProcessPoolExecutor(max_workers=2) as pool:
-        plain, remeshed = pool.map(tip_history, [mode, mode], [None, start])
+    if jobs <= 1:
+        plain, remeshed = tip_history(mode, None), tip_history(mode, start)
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            plain, remeshed = pool.map(tip_history, [mode, mode], [None, start])
     t = np.linspace(start, end, 200)
     track = lambda h: np.column_stack([np.interp(t, h[:, 0], h[:, c]) for c in (1, 2)])  # noqa: E731
     difference = np.linalg.norm(track(remeshed) - track(plain), axis=1)

@@ -206,5 +206,5 @@ def test_remesh_transfer_study_ci_mode():
     assert abs(curved["kinetic"]) < 0.02
     # remeshed by hand at 2 ms against unremeshed to 4 ms: a change of the coarse CI mesh's size
     # (measured 3.6 % of the range the tip sweeps; the full mode's 12-along mesh: doc/data)
-    pair = study.remesh_invariance("ci")
+    pair = study.remesh_invariance("ci", jobs=1)
     assert pair["max_tip_difference_mm"] < 0.1 * max(pair["tip_range_mm"])
