@@ -165,13 +165,16 @@ def tip_history(mode: str, remesh_at: float | None) -> np.ndarray:
 def remesh_invariance(mode="full", jobs: int = 2) -> dict:
     """The same run remeshed by hand at the mode's start time and not at all (on ``jobs`` processes):
     the tip's largest difference after the remesh, against the range it sweeps there (mm)."""
+    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
     start, end = INVARIANCE[mode]
     if jobs <= 1:
         plain, remeshed = tip_history(mode, None), tip_history(mode, start)
     else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+        # spawned, not forked: the parent has run NGSolve's task manager (measure()), and forked children
+        # of a threaded parent hung before their first step (seen: both at 0 s of CPU for 20 min)
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
             plain, remeshed = pool.map(tip_history, [mode, mode], [None, start])
     t = np.linspace(start, end, 200)
     track = lambda h: np.column_stack([np.interp(t, h[:, 0], h[:, c]) for c in (1, 2)])  # noqa: E731
