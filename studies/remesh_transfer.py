@@ -17,7 +17,7 @@
 # energy), and -- the cause of the shift -- Stokes' inertia followed the mesh points (ngslce.physics.fluid),
 # so a remesh, which changes how the mesh moves, changed the model. This study measures both, on the
 # 12-elements-along mesh at 50,000 mW/cm^2: (1) at the step where min det of the ALE map first falls
-# below 0.3 (or at 0.3 s), the water's kinetic energy, momentum and divergence before and after the
+# below 0.3 (or at 0.12 s), the water's kinetic energy, momentum and divergence before and after the
 # remesh, for the transfer as it is (sampled in the old mesh's curved, deformed geometry and projected
 # in L2: ngslce.water_transfer) and for the former one (rebuilt here: the straightened copy's fields
 # set onto the new water); (2) the same run remeshed by hand at 0.06 s against itself unremeshed to
@@ -52,7 +52,7 @@ import accuracy_cost  # noqa: E402  (the scene of the measurement whose remesh t
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
 #: min det of the ALE map at which the run remeshes (mesh_motion.remesh_min_det's default)
 THRESHOLD = 0.3
-MODES = {"full": {"changes": {"mesh.beam_elements_along": 12}, "longest": 0.3, "chunk": 1e-3},
+MODES = {"full": {"changes": {"mesh.beam_elements_along": 12}, "longest": 0.12, "chunk": 1e-3},
          "ci": {"changes": {}, "longest": 2e-3, "chunk": 2e-3}}
 
 
