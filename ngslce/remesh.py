@@ -38,7 +38,7 @@ from netgen.meshing import Mesh as NetgenMesh
 from . import units
 from .fields import build_space
 from .frame import MaterialFrame
-from .water_transfer import CurvedSampler, WaterProjection, evaluate_at, in_beam
+from .water_transfer import CurvedSampler, WaterProjection, evaluate_at, field_dim, in_beam
 from .geometry.regions import BEAM, FLUID
 from .geometry.tank import fluid_netgen_mesh_around, merge_beam_and_fluid
 
@@ -228,7 +228,7 @@ class StateTransfer:
         moved_gf.vec.data = old_vec
         values = {}
         for name, req in self.water.items():
-            dim = 2 if req.kind == "vector-h1" else 1
+            dim = field_dim(req)
             # a field of the water alone (pf) is not defined where a point fell into the old beam (the
             # curved beam's bulge off the new polygon): the straightened copy's water is sampled there
             fallback = ~located | (beam & (BEAM not in req.regions))

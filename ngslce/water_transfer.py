@@ -42,7 +42,8 @@ LOCATE_TOLERANCE = 1e-9
 LOCATE_ITERATIONS = 12
 
 
-def _field_dim(request) -> int:
+def field_dim(request) -> int:
+    """Components of a requested field: 2 for vector-h1, 1 for h1."""
     return 2 if request.kind == "vector-h1" else 1
 
 
@@ -155,7 +156,7 @@ class WaterProjection:
         test = product.space.TestFunction()
         for name, array in values.items():
             parts = []
-            for c in range(_field_dim(self.fields[name])):
+            for c in range(field_dim(self.fields[name])):
                 g = ng.GridFunction(self.value_space)
                 g.vec.FV().NumPy()[self.point_dofs] = array[:, c]
                 parts.append(g)
