@@ -136,11 +136,7 @@ class WaterProjection:
             free[r.start:r.stop] = True
         free[np.asarray(fixed, dtype=int)] = False
         self.free = np.flatnonzero(free)
-        bits = ng.BitArray(product.space.ndof)
-        bits.Clear()
-        for i in self.free:
-            bits.Set(int(i))
-        self.inverse = mass.mat.Inverse(bits, inverse="sparsecholesky")
+        self.inverse = mass.mat.Inverse(ng.BitArray(free.tolist()), inverse="sparsecholesky")
 
     def points(self, displacement) -> np.ndarray:
         """The current positions (n, 2, mm) of the water's integration points: x_q + d_new(x_q)."""
