@@ -104,13 +104,6 @@ EXTENSION, LONGEST = 0.5, 3.0
 #: second line's share fell from 25 % to 8 % (a fine run), the word "complex" came from that transient
 YOUNGEST = 0.5
 SNAPSHOT_INTERVAL = 2e-3  # s: >= 8 snapshots per period up to ~60 Hz, for the mode of a fast motion
-#: mesh_motion.remesh_min_det of the levels that would remesh at the default 0.3: the fine level's min det
-#: falls to 0.287 at 0.09 s strongly driven and a remesh alone moves the large cycles by +4 % in frequency
-#: (doc/accuracy_cost.md: the transfer samples the old water on its straightened mesh), which would make
-#: the remesh, not the level, what the criterion compares. At 0.1 the mesh is still far from inverting; a
-#: run that falls below it remeshes and its file says so (/remeshes). The default and quick levels never
-#: reach 0.3 in these cases and keep the default.
-REMESH_MIN_DET = {"fine": 0.1, "extra-fine": 0.1}
 
 
 def _setup(mode):
@@ -139,8 +132,6 @@ def scene(case: str, level: str, tolerance: float, mode="full", end_time: float 
                      time=dataclasses.replace(s.time, tolerance=tolerance),
                      analysis=dataclasses.replace(s.analysis, end_time=end),
                      solver=dataclasses.replace(s.solver, threads=1),
-                     mesh_motion=dataclasses.replace(
-                         s.mesh_motion, remesh_min_det=REMESH_MIN_DET.get(level, s.mesh_motion.remesh_min_det)),
                      output=dataclasses.replace(s.output, snapshot_interval=SNAPSHOT_INTERVAL, png=False))
 
 
