@@ -94,9 +94,10 @@ CRITERION = {"full": [(("default", 5e-4), ("fine", 5e-4)), (("fine", 1e-3), ("fi
              "ci": [(("coarse", 5e-4), ("quick", 5e-4)), (("coarse", 1e-3), ("coarse", 5e-4))]}
 #: agreement asked of those pairs (issue 10): relative frequency, relative amplitude
 FREQUENCY_TOLERANCE, AMPLITUDE_TOLERANCE = 0.01, 0.05
-#: records dropped from doc/data/convergence.json, (case, level, tolerance, commit): runs that remeshed
-#: before 955ab82, when a remesh left the tank's walls drifting (doc/convergence.md)
-WITHDRAWN = {("near-threshold", "fine", 1e-3, "d880fb8")}
+#: the commit from which runs are kept in doc/data/convergence.json: 8ef5c29 gave unsteady Stokes on the
+#: moving mesh the mesh's share of the ALE rate (doc/status.md); a record of a commit that does not
+#: descend from it (or names none) is of another model and is dropped
+MODEL_SINCE = "8ef5c29"
 #: a run still undecided at its end goes on by EXTENSION (s) at a time, up to LONGEST (s): "at least 2 s,
 #: longer where the verdict needs it" (the fine near-threshold run at 5e-4 left its chatter at 1.96 s)
 EXTENSION, LONGEST = 0.5, 3.0
@@ -292,13 +293,28 @@ def converged(records: list[dict], case: str, mode="full") -> bool | None:
     return all(_agree(by[a], by[b]) for a, b in pairs)
 
 
+def _of_current_model(commit: str) -> bool:
+    """Whether a record's commit descends from :data:`MODEL_SINCE` (asked of this checkout's git)."""
+    import subprocess
+
+    if commit in ("", "-"):
+        return False
+    root = Path(__file__).resolve().parents[1]
+    ask = subprocess.run(["git", "merge-base", "--is-ancestor", MODEL_SINCE, commit], cwd=root,
+                         capture_output=True, text=True)
+    if ask.returncode not in (0, 1):  # 1: not an ancestor; anything else: git could not tell
+        raise SystemExit(f"convergence.json: cannot tell whether commit {commit} descends from "
+                         f"{MODEL_SINCE}: {ask.stderr.strip()}")
+    return ask.returncode == 0
+
+
 def write_json(output_dir=".", mode="full", path=None) -> Path:
     """doc/data/convergence.json: the records (interrupted runs too, up to their checkpoints), each with
     its case's ``converged`` (from completed runs only).
 
     The runs cost hours and are made over several sessions, not all in one folder: a record already in
-    the file whose run has no results file in ``output_dir`` is kept as it is (it names its commit);
-    a run present here replaces its record.
+    the file whose run has no results file in ``output_dir`` is kept as it is (it names its commit) if
+    it was made with the current model (:data:`MODEL_SINCE`); a run present here replaces its record.
     """
     path = Path(path) if path is not None else DOC_DATA / "convergence.json"
     _, runs, _, cases = _setup(mode)
@@ -310,7 +326,7 @@ def write_json(output_dir=".", mode="full", path=None) -> Path:
     if path.exists():
         fresh = {key(r) for r in records}
         kept = [r for r in json.loads(path.read_text())
-                if key(r) not in fresh and (*key(r), r.get("commit")) not in WITHDRAWN]
+                if key(r) not in fresh and _of_current_model(r.get("commit", "-"))]
         order = {k: i for i, k in enumerate((c, lv, t) for c in cases for lv, t in runs)}
         records = sorted(records + kept, key=lambda r: order.get(key(r), len(order)))
     verdicts = {case: converged(records, case, mode) for case in cases}
