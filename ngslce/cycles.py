@@ -32,6 +32,10 @@ Regimes (:func:`split_regimes`)
     flag stays the same; a change that persists for two cycles (or affects the last cycle, which
     nothing can confirm yet) starts a new regime, a single odd cycle does not. A stretch without
     turning points longer than ``REST_PERIODS`` periods of the neighbouring cycles is a regime of rest.
+    A long cycle is such a pause only if the beam is still in it: the signal stays within
+    ``HYSTERESIS`` of the cycle's amplitude for ``REST_PERIODS - 1`` neighbouring periods. Without that
+    test a large slow shadowing swing among small fast ones (the thinning leaves it one long cycle,
+    its wiggles removed) was taken for rest, and a beam swinging 3 mm in its own shadow was "static".
 """
 
 from __future__ import annotations
@@ -57,6 +61,7 @@ class Cycles:
     shadowed: np.ndarray  # bool, the absorbed power fell below SHADOW_LEVEL of unshadowed (False: no power)
     turning_times: np.ndarray  # s, all confirmed turning points after thinning, maxima and minima
     turning_values: np.ndarray  # m, their values
+    still: np.ndarray  # s, longest stretch of the cycle in which y stays within HYSTERESIS x its amplitude
 
     @property
     def period(self) -> np.ndarray:
@@ -69,7 +74,7 @@ class Cycles:
     def select(self, keep) -> Cycles:
         """The cycles ``keep`` (index array or slice); the turning points are kept whole."""
         return Cycles(self.start[keep], self.end[keep], self.middle[keep], self.amplitude[keep],
-                      self.shadowed[keep], self.turning_times, self.turning_values)
+                      self.shadowed[keep], self.turning_times, self.turning_values, self.still[keep])
 
 
 @dataclass(frozen=True)
@@ -205,7 +210,33 @@ def find_cycles(t, y, threshold: float, power=None, unshadowed: float | None = N
     amplitude = 0.5 * (0.5 * (yy[opening] + yy[opening + 2]) - yy[opening + 1])
     shadowed = (shadow_flags(t, power, start, end, unshadowed) if power is not None
                 else np.zeros(start.size, dtype=bool))
-    return Cycles(start, end, middle, amplitude, shadowed, tt, yy)
+    still = np.array([_longest_still(t, y, a, b, HYSTERESIS * amp)
+                      for a, b, amp in zip(start, end, amplitude)], dtype=float)
+    return Cycles(start, end, middle, amplitude, shadowed, tt, yy, still)
+
+
+def _longest_still(t, y, t_start: float, t_end: float, band: float) -> float:
+    """Longest time span (s) within [t_start, t_end] over which max(y) - min(y) <= band (two pointers
+    with monotone queues of the running maximum and minimum: linear in the samples)."""
+    from collections import deque
+
+    i0, i1 = np.searchsorted(t, t_start), np.searchsorted(t, t_end, side="right")
+    highs, lows, left, best = deque(), deque(), i0, 0.0
+    for right in range(i0, i1):
+        while highs and y[highs[-1]] <= y[right]:
+            highs.pop()
+        highs.append(right)
+        while lows and y[lows[-1]] >= y[right]:
+            lows.pop()
+        lows.append(right)
+        while y[highs[0]] - y[lows[0]] > band:
+            left += 1
+            if highs[0] < left:
+                highs.popleft()
+            if lows[0] < left:
+                lows.popleft()
+        best = max(best, float(t[right] - t[left]))
+    return best
 
 
 def _regime(cycles: Cycles, first: int, last: int) -> Regime:
@@ -222,11 +253,14 @@ def split_regimes(cycles: Cycles, t_begin: float, t_end: float) -> list[Regime]:
     if n == 0:
         return [Regime("rest", t_begin, t_end, 0, np.nan, 0.0, 0)]
     period, shadowed = cycles.period, cycles.shadowed
-    # a "cycle" lasting several of its neighbours' periods holds a pause: the beam rested in between
+    # a "cycle" lasting several of its neighbours' periods holds a pause if the beam was still in it
+    # for all but about one of them: it rested in between (else it is a slow swing among fast ones)
     pause = np.zeros(n, dtype=bool)
     for k in range(n):
         near = np.r_[period[max(0, k - 3):k], period[k + 1:k + 4]]
-        pause[k] = near.size > 0 and period[k] > REST_PERIODS * np.median(near)
+        if near.size:
+            p = np.median(near)
+            pause[k] = period[k] > REST_PERIODS * p and cycles.still[k] > (REST_PERIODS - 1) * p
 
     def odd(k, ref):  # cycle k does not continue the cycles ``ref`` (period or shadow changed)
         p = np.median(period[ref])

@@ -96,6 +96,32 @@ def test_rest_then_chatter_is_judged_on_the_chatter():
     assert v.amplitude == pytest.approx(0.3e-3, rel=1e-2)
 
 
+def test_a_slow_large_swing_among_fast_small_ones_is_motion_not_rest():
+    # fast 0.3 mm cycles at 28 Hz, then one slow 1.5 mm swing at 10 Hz with 30 Hz wiggles of 0.15 mm
+    # riding on it (the demo's record on the fixed Stokes model): the thinning leaves the slow swing
+    # one long cycle, over 3 fast periods, but the beam moves through all of it
+    t = np.arange(0.0, 0.6, 2.5e-4)
+    fast = 0.3e-3 * np.sin(2 * np.pi * 28 * t)
+    slow = -1.5e-3 * np.sin(np.pi * 10 * (t - 0.45)) ** 2 + 0.15e-3 * np.sin(2 * np.pi * 30 * t)
+    y = -5e-3 + np.where(t < 0.45, fast, slow)
+    v = verdict(t, y, length=L)
+    assert "rest" not in [r.kind for r in v.regimes]
+    assert v.word != "static"
+
+
+def test_a_still_pause_between_cycles_is_rest():
+    # 2 mm cycles at 5.5 Hz, a 0.8 s pause at rest (envelope down to nothing and back), then cycles
+    # again: the pause is a regime of rest between two of cycles
+    def envelope(k):
+        s = k / F
+        return 2e-3 * np.where((s > 1.0) & (s < 1.8), 0.0, 1.0)
+
+    v = verdict(*record(envelope, 3.0), length=L)
+    assert [r.kind for r in v.regimes] == ["cycles", "rest", "cycles"]
+    rest = v.regimes[1]
+    assert rest.t_start < 1.0 + P and rest.t_end > 1.8 - P
+
+
 def test_shadowed_cycles_then_unshadowed_ones_are_two_regimes():
     # the same 5.5 Hz swing, shadowed (power to 0 near each minimum) until 1.1 s, then no longer
     t, y = record(lambda k: 2e-3 + 0 * k, 2.5)
