@@ -149,9 +149,21 @@ def test_convergence_chatter_and_accuracy_cost_studies_ci_mode(tmp_path):
     moved.rename(tmp_path / "elsewhere.h5")
     saved[0]["wall_s"] = -1.0  # a marker: only the kept record can carry it
     (tmp_path / "convergence.json").write_text(json.dumps(saved))
-    again = json.loads(conv.write_json(tmp_path / "conv", "ci", path=tmp_path / "convergence.json").read_text())
+    # the record is of the current model (a checkout that is no git clone could not tell: the rule that
+    # asks git is stood in for here, and checked on a record that names no commit below)
+    of_model = conv._of_current_model
+    conv._of_current_model = lambda commit: True
+    try:
+        again = json.loads(conv.write_json(tmp_path / "conv", "ci", path=tmp_path / "convergence.json").read_text())
+    finally:
+        conv._of_current_model = of_model
     assert [(r["level"], r["tolerance"]) for r in again] == [("coarse", 1e-3), ("coarse", 5e-4), ("quick", 5e-4)]
     assert again[0]["wall_s"] == -1.0 and all(r["wall_s"] > 0 for r in again[1:])
+    # a kept record that names no commit cannot be shown to be of the current model: it is dropped
+    again[0]["commit"] = "-"
+    (tmp_path / "convergence.json").write_text(json.dumps(again))
+    dropped = json.loads(conv.write_json(tmp_path / "conv", "ci", path=tmp_path / "convergence.json").read_text())
+    assert [(r["level"], r["tolerance"]) for r in dropped] == [("coarse", 5e-4), ("quick", 5e-4)]
     (tmp_path / "elsewhere.h5").rename(moved)
     chatter = load("chatter_probes")
     chatter.run(tmp_path / "conv" / "near-threshold_quick_tol0.0005.h5", "ci", tmp_path / "probes")
