@@ -52,10 +52,12 @@
 #
 # **Result.** See doc/convergence.md (written from doc/data/convergence.json).
 #
-# **Cost (measured, one core per run, the other core busy).** "full": per 2 s run, the default level
-# 13-67 min (more steps when the chatter takes over earlier and at tighter tolerances), the fine level
-# 58-73 min at 1e-3 and ~80 min at 5e-4; the extra-fine level ~1.5-2x the fine (estimated from its
-# dofs). Some 14 h of runs in all: they are made over several sessions (see write_json). "ci": ~1 min.
+# **Cost (measured 2026-12-22, with the Stokes fix; one core per run, two or three runs sharing the
+# 2-core machine).** "full", per run (wall from the results files): near the onset, 2 s each, default
+# level 555 s at 5e-4, quick 1427 s (beside two others), fine 1470 s at 1e-3 and 2014 s at 5e-4;
+# strongly driven, the fine level at 5e-4 run on to 3 s 7716 s (its intermittent late motion takes
+# small steps), at 1e-3 3114 s to 2.09 s. Some 8-10 h of runs in all: they are made over several
+# sessions (see write_json). "ci": ~1 min.
 # Run: `python studies/convergence_self_oscillation.py [--ci] [--jobs 2] [-o DIR]`.
 
 # %%
