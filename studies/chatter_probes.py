@@ -26,7 +26,8 @@
 #
 # **Result.** doc/convergence.md (the chatter section), from doc/data/chatter.json.
 #
-# **Cost (measured).** ~1.5-4 min per 0.3 s probe on the quick mesh at dt = 0.1 ms (one core).
+# **Cost (measured).** Per 0.3 s probe on the quick mesh, one core: 4, 8 and 16 min at dt = 0.2, 0.1 and
+# 0.05 ms (2026-12-22, three runs sharing the 2-core machine); ~1.5-4 min at 0.1 ms on a quieter one.
 # Run: `python studies/chatter_probes.py RESULTS.h5 [--ci] [-o DIR]`.
 
 # %%
