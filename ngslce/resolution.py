@@ -6,23 +6,18 @@ convergence study (studies/convergence_self_oscillation.py), so what each one bu
 (doc/convergence.md, doc/data/convergence.json; the Fig. 5 family, 6 mm beam in water, at time
 tolerance 5e-4):
 
-- ``quick`` (12 x 3 beam elements, fluid P2, 4 mm at the walls; 7.2k dofs): the first shadowing cycles
-  of the default level, but near the onset it ends in a second-mode state (~30 Hz) where the finer
-  levels end in a third-mode one (~88 Hz): for demos and first looks, not for long-time verdicts.
-- ``default`` (24 x 3, fluid P2, 0.25 mm at the beam, 2.5 mm at the walls; 10.6k dofs): its long-time
-  state agrees with the fine level's within 0.07 % in frequency and 1.6 % in amplitude near the onset,
-  but within 2.2 % and 2.5 % only when strongly driven, at about a third of its cost per simulated
-  second; how long the large first cycles last before that state differs between the two levels.
-- ``fine`` (36 x 4, fluid P3, 0.2 mm at the beam; 26.3k dofs): the reference of that comparison. In
-  these scenes it remeshed the water once, early, and until 2026-12-22 a remesh moved the large
-  first-mode cycles' frequency by ~4 % (doc/accuracy_cost.md: Stokes' inertia followed the mesh,
-  fixed since), so part of the default/fine difference was the remesh's.
+- ``quick`` (12 x 3 beam elements, fluid P2, 4 mm at the walls; 7.2k dofs): for demos and first looks.
+- ``default`` (24 x 3, fluid P2, 0.25 mm at the beam, 2.5 mm at the walls; 10.6k dofs): near the onset
+  its long-time state (a second-mode limit cycle at ~30.5 Hz) agrees with the fine level's within
+  0.09 % in frequency and 4.5 % in amplitude, at about a quarter of the fine level's wall time (555
+  against 2014 s for those 2 s runs at 5e-4); the few large swings before that state differ between
+  the levels.
+- ``fine`` (36 x 4, fluid P3, 0.2 mm at the beam; 26.3k dofs): the reference of that comparison.
 - ``extra-fine`` (48 x 5, fluid P3, 0.1 mm at the beam; 37.3k dofs): resolves the 60 um viscous layer
-  of the ~88 Hz motion; a check beyond the criterion.
+  of an ~88 Hz motion; a check beyond the criterion.
 
-The numbers above are quoted from doc/data/convergence.json as written on 2026-12-21, before the
-Stokes inertia was fixed (doc/status.md); the file is the record, and the levels' errors are to be
-measured again.
+The numbers above are quoted from doc/data/convergence.json (runs of 2026-12-22, with Stokes' inertia
+on the moving mesh fixed); the file is the record, and the strongly driven case's comparison is there.
 """
 
 from __future__ import annotations
