@@ -64,10 +64,12 @@ SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
 TARGET_FREQUENCY = 9.5  # Hz: the paper's Fig. 5, L = 6 mm at 18,000 mW/cm^2, first mode
 PAPER_INTENSITY = 1.8e5  # W/m^2 (18,000 mW/cm^2)
-#: temperature scales run. The convergence study's Korpas runs give the first cycles' frequency
-#: 6.2-6.4 Hz at 3.5e5 W/m^2 (s = 1.94 at the paper's J_o) and 8.34-8.37 Hz at 5e5 (s = 2.78), rising
-#: ~2.6 Hz per unit of s: 9.5 Hz near s = 3.2 by extrapolation (it saturates instead: measured)
-LADDER = (2.8, 3.0, 3.2, 3.6)
+#: temperature scales run. On the fixed Stokes model (since 2026-12-22) the convergence study's Korpas
+#: runs give the first shadowing cycles at 5.9-7.4 Hz at 3.5e5 W/m^2 (s = 1.94 at the paper's J_o; three
+#: or four cycles, a transient) and 10.9 Hz at 5e5 (s = 2.78; five cycles), doc/data/convergence.json:
+#: 9.5 Hz near s = 2.5 by interpolation. (Before the fix the same runs gave 8.3-8.4 Hz at s = 2.78 and
+#: the ladder was 2.8-3.6.)
+LADDER = (2.2, 2.4, 2.6, 2.8)
 MODES = {"full": {"ladder": LADDER, "end_time": 1.0, "mesh": {}},
          "ci": {"ladder": (2.8, 3.6), "end_time": 0.03,
                 "mesh": {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3}}}
