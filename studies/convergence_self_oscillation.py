@@ -107,6 +107,13 @@ EXTENSION, LONGEST = 0.5, 3.0
 #: second line's share fell from 25 % to 8 % (a fine run), the word "complex" came from that transient
 YOUNGEST = 0.5
 SNAPSHOT_INTERVAL = 2e-3  # s: >= 8 snapshots per period up to ~60 Hz, for the mode of a fast motion
+#: s: the late motion starts here -- after the first large shadowing cycles, which end by 0.43-0.59 s in
+#: every run of both cases -- and its time is shared out by the frequency of the regimes that fill it:
+#: an intermittent motion has no one frequency, but the shares of its kinds of episode can be compared
+LATE_FROM = 0.6
+#: Hz: the kinds of episode: large shadowing cycles (6-11 Hz), the second mode's 29-58 Hz episodes,
+#: the third mode's 79-99 Hz motion (the regimes' frequencies in doc/data/convergence.json)
+BANDS = {"< 20 Hz": (0.0, 20.0), "20-70 Hz": (20.0, 70.0), "> 70 Hz": (70.0, math.inf)}
 
 
 def _setup(mode):
@@ -245,7 +252,23 @@ def record(path: Path, case: str, level: str, tolerance: float) -> dict:
             "second_line_hz": row.get("second_line_hz"), "second_line_share_min": row.get("second_line_share_min"),
             "second_line_share_max": row.get("second_line_share_max"),
             "chatter_onset_s": onset, "regimes": row.get("regime_split", ""),
+            "late_shares": late_shares(regimes, float(summary.end_time)),
             "end_time_s": float(summary.end_time)}
+
+
+def late_shares(regimes, end_time: float) -> dict[str, float] | None:
+    """Fractions of the time from LATE_FROM to ``end_time`` spent in cycles of each BANDS band (the rest:
+    pauses and the gaps between regimes); None for a record that ends before LATE_FROM."""
+    if end_time <= LATE_FROM:
+        return None
+    shares = dict.fromkeys(BANDS, 0.0)
+    for r in regimes:
+        overlap = min(r.t_end, end_time) - max(r.t_start, LATE_FROM)
+        if r.kind != "cycles" or overlap <= 0:
+            continue
+        band = next(b for b, (lo, hi) in BANDS.items() if lo <= r.frequency < hi)
+        shares[band] += overlap / (end_time - LATE_FROM)
+    return {b: round(x, 3) for b, x in shares.items()}
 
 
 def table(output_dir=".", mode="full", unfinished: bool = False) -> list[dict]:
@@ -287,12 +310,15 @@ def _agree(a: dict, b: dict) -> bool:
 
 
 def converged(records: list[dict], case: str, mode="full") -> bool | None:
-    """Issue 10's criterion for ``case`` (the pairs of :data:`CRITERION`); None while a run is missing."""
+    """Issue 10's criterion for ``case`` (the pairs of :data:`CRITERION`): False as soon as one pair whose
+    runs both exist disagrees (a missing run cannot mend it), None while a run is missing and every
+    present pair agrees, True when all pairs exist and agree."""
     by = {(r["level"], r["tolerance"]): r for r in records if r["case"] == case and r.get("status") != "interrupted"}
     pairs = CRITERION[mode]
-    if any(key not in by for pair in pairs for key in pair):
-        return None
-    return all(_agree(by[a], by[b]) for a, b in pairs)
+    present = [(a, b) for a, b in pairs if a in by and b in by]
+    if not all(_agree(by[a], by[b]) for a, b in present):
+        return False
+    return True if len(present) == len(pairs) else None
 
 
 def _of_current_model(commit: str) -> bool:
@@ -345,8 +371,9 @@ def write_json(output_dir=".", mode="full", path=None) -> Path:
 def markdown_table(records: list[dict], verdicts: dict) -> str:
     """The records as a markdown table (doc/convergence.md includes it), and each case's criterion."""
     lines = ["| case | level | tolerance | run | commit | dofs | steps | wall (s) | verdict | frequency (Hz) "
-             "| amplitude (mm) | mode | second line (Hz, share) | chatter from (s) | regimes |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| amplitude (mm) | mode | second line (Hz, share) | chatter from (s) | time after 0.6 s at "
+             + " / ".join(BANDS) + " | regimes |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in records:
         f = "" if r["frequency_hz"] is None else f"{r['frequency_hz']:.3f}"
         a = "" if r["amplitude_mm"] is None else f"{r['amplitude_mm']:.3f}"
@@ -360,12 +387,16 @@ def markdown_table(records: list[dict], verdicts: dict) -> str:
         run = r["status"] if r["status"] != "interrupted" else f"interrupted at {r['end_time_s']:.2f} s"
         lines.append(f"| {r['case']} | {r['level']} | {r['tolerance']:g} | {run} | {r['commit']} | {r['dofs']} | "
                      f"{r['steps']} | {r['wall_s']:.0f} | {r['verdict']} | {f} | {a} | {r['mode'] or ''} | "
-                     f"{line} | {onset} | {r['regimes']} |")
+                     f"{line} | {onset} | {_shares(r.get('late_shares'))} | {r['regimes']} |")
     lines.append("")
     for case, ok in verdicts.items():
         state = {True: "converged", False: "not converged", None: "not decided yet (runs missing)"}[ok]
         lines.append(f"- **{case}**: {state} by the criterion above.")
     return "\n".join(lines) + "\n"
+
+
+def _shares(shares: dict | None) -> str:
+    return "" if not shares else " / ".join(f"{100 * x:.0f} %" for x in shares.values())
 
 
 # %%

@@ -126,6 +126,19 @@ def test_convergence_criterion_words_and_second_lines():
     assert not conv._agree(oscillating, dict(complex_, mode=2))
 
 
+def test_convergence_criterion_with_a_run_missing():
+    """A pair that disagrees decides "not converged" though the other pair's run is missing; agreeing
+    pairs with a run missing leave it undecided (None)."""
+    conv = load("convergence_self_oscillation")
+    run = {"case": "sustained", "verdict": "undecided", "mode": 3, "amplitude_mm": 0.2}
+    default = dict(run, level="default", tolerance=5e-4, frequency_hz=93.8)
+    fine = dict(run, level="fine", tolerance=5e-4, frequency_hz=29.3)
+    assert conv.converged([default, fine], "sustained") is False
+    assert conv.converged([default, dict(fine, frequency_hz=93.0)], "sustained") is None
+    # an interrupted run does not count
+    assert conv.converged([default, dict(fine, status="interrupted")], "sustained") is None
+
+
 def test_convergence_chatter_and_accuracy_cost_studies_ci_mode(tmp_path):
     """The convergence study (three runs of 0.04 s), the chatter probes from one of its end states and
     the accuracy-cost study in their CI modes: files, records and the criterion's bookkeeping."""
