@@ -11,13 +11,18 @@ tolerance 5e-4):
   its long-time state (a second-mode limit cycle at ~30.5 Hz) agrees with the fine level's within
   0.09 % in frequency and 4.5 % in amplitude, at about a quarter of the fine level's wall time (555
   against 2014 s for those 2 s runs at 5e-4); the few large swings before that state differ between
-  the levels.
-- ``fine`` (36 x 4, fluid P3, 0.2 mm at the beam; 26.3k dofs): the reference of that comparison.
+  the levels. The large shadowing cycles of the strongly driven case run 2.5 % slower than the
+  extra-fine level's (3.2 % smaller), mostly for its 3 beam elements across and its P2 fluid
+  (doc/accuracy_cost.md).
+- ``fine`` (36 x 4, fluid P3, 0.2 mm at the beam; 26.3k dofs): the reference of the near-onset
+  comparison; its large cycles are within 0.12 % of the extra-fine level's in frequency and 0.4 % in
+  amplitude, at 3.7x the default level's wall time. (The default level with 4 elements across and P3
+  water alone, 22.3k dofs, is as close, 0.08 %, at 2.9x.)
 - ``extra-fine`` (48 x 5, fluid P3, 0.1 mm at the beam; 37.3k dofs): resolves the 60 um viscous layer
-  of an ~88 Hz motion; a check beyond the criterion.
+  of an ~88 Hz motion; the reference of the large cycles' comparison.
 
-The numbers above are quoted from doc/data/convergence.json (runs of 2026-12-22, with Stokes' inertia
-on the moving mesh fixed); the file is the record, and the strongly driven case's comparison is there.
+The numbers above are quoted from doc/data/convergence.json and doc/data/accuracy_cost.json (runs of
+2026-12-22, with Stokes' inertia on the moving mesh fixed); the files are the record.
 """
 
 from __future__ import annotations
