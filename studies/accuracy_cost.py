@@ -175,6 +175,8 @@ def measure(path: Path) -> dict:
     some, 29 Hz second-mode episodes in others), which is reported, not averaged. The window's cycles
     are one state in every run: frequency 1 / their mean period, amplitude their mean.
     """
+    import numpy as np
+
     from ngslce.io import read_results
     from ngslce.summary import summarize
 
@@ -187,12 +189,12 @@ def measure(path: Path) -> dict:
     ends = large is not None and large is not regimes[-1]
     following = regimes[regimes.index(large) + 1] if ends else None
     window = _window_cycles(verdict)
-    enough = window is not None and len(window) >= MIN_CYCLES
-    periods, amplitudes = (window.period, window.amplitude) if window is not None else ([], [])
+    periods, amplitudes = (window.period, window.amplitude) if window is not None else (np.empty(0), np.empty(0))
+    enough = len(periods) >= MIN_CYCLES
     return {"dofs": int(res["model"]["attrs"]["dofs"]), "steps": int(ts["attrs"]["steps"]),
             "wall_s": float(res["model"]["attrs"]["wall_time_s"]),
-            "frequency_hz": float(1 / window.period.mean()) if enough else math.nan,
-            "amplitude_mm": float(1e3 * window.amplitude.mean()) if enough else math.nan,
+            "frequency_hz": float(1 / periods.mean()) if enough else math.nan,
+            "amplitude_mm": float(1e3 * amplitudes.mean()) if enough else math.nan,
             "window_cycles": len(periods),
             "cycles": large.cycles if large is not None else 0,
             "cycles_end_s": float(large.t_end) if ends else None,
@@ -261,7 +263,8 @@ def write_json(output_dir=".", mode="full", path=None) -> Path:
 
 
 def markdown_table(rows: list[dict]) -> str:
-    """The records as the table doc/accuracy_cost.md includes (errors against the knob's finest value)."""
+    """The records as the table doc/accuracy_cost.md includes (errors against the knob's finest value, a
+    whole level's against REFERENCE)."""
     lines = ["| knob | value | dofs | steps | wall (s) | load | frequency (Hz) | error | amplitude (mm) | error "
              "| first regime's cycles | it ends (s) | then | remeshed at (s) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
