@@ -27,10 +27,10 @@
 # fit. Under any s the dynamics are those of the Korpas map, read on a rescaled intensity axis.
 #
 # **How.** `run()` runs the Fig. 5 scene (default mesh, time tolerance 1e-3, 1 s) at the scales of
-# `LADDER` and measures each run's first regime of cycles (ngslce.cycles regimes, from t = 0): its
-# frequency, amplitude, cycles and mode (ngslce.summary.regime_mode). A run *oscillates in the first
-# mode*, the paper's observation, when that regime is mode 1 with at least `MIN_CYCLES` cycles, slower
-# than the beam's first natural frequency in vacuum (water only lowers it). Among
+# `LADDER` and measures in each run the three large shadowing cycles that follow the release from the
+# initial bend (`measure`): 1 / their mean period, their mean amplitude, their mode shape (reported).
+# A run *oscillates in the first mode*, the paper's observation, when it has those three cycles in a
+# row, slower than the beam's first natural frequency in vacuum (water only lowers it). Among
 # those runs, s* is where the frequency is 9.5 Hz, linear between the two scales that bracket it,
 # rounded to three digits; if no pair brackets it (the family cannot reach 9.5 Hz in a sustained first
 # mode), s* is the run closest to it, and the residual says by how much the family falls short.
@@ -60,6 +60,8 @@ import math
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+from ngslce.cycles import Regime
+
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
 TARGET_FREQUENCY = 9.5  # Hz: the paper's Fig. 5, L = 6 mm at 18,000 mW/cm^2, first mode
@@ -73,10 +75,12 @@ LADDER = (2.2, 2.4, 2.6, 2.8)
 MODES = {"full": {"ladder": LADDER, "end_time": 1.0, "mesh": {}},
          "ci": {"ladder": (2.8, 3.6), "end_time": 0.03,
                 "mesh": {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3}}}
-#: a first-mode regime of this many cycles is an oscillation, not a transient: the paper's Fig. 5
-#: shows the tip cycling steadily (fewer, e.g. the two cycles at s = 3.2 before the flutter, are an
-#: overshoot and its rebound)
-MIN_CYCLES = 4
+#: the cycles measured: this many large ones after the release from the initial bend, in a row -- the
+#: paper's Fig. 5 shows the tip cycling steadily, and on the fixed Stokes model every scene of the family
+#: keeps 4-5 large cycles before its motion changes (doc/convergence.md); the release itself (112 ms at
+#: 50,000 mW/cm^2 against the 86-95 ms cycles after it) is a different swing. Two or three cycles in all
+#: (e.g. 2 at s = 3.2 before the flutter, on the former model) are an overshoot and its rebound.
+MEASURED_CYCLES = 3
 
 
 #: the results file of the shipped law's own run (kind = "paper-calibrated")
@@ -119,8 +123,20 @@ def _run_one(args) -> str:
 
 # %%
 def measure(path: Path) -> dict:
-    """The run's first regime of cycles: frequency (Hz), amplitude (mm), cycles, mode, and whether it
-    is a first-mode oscillation (``qualifies``: mode 1, at least MIN_CYCLES cycles)."""
+    """The run's large shadowing cycles after the release: frequency (Hz, 1 / their mean period),
+    amplitude (mm, their mean), their mode and its share, and whether they are the paper's first-mode
+    oscillation (``qualifies``: MEASURED_CYCLES of them in a row, slower than the dry first mode).
+
+    Slower than the dry first mode, not "mode 1" by the shape fit: the fixed model's large cycles bend
+    the beam most at the lit band by the clamp, a shape that the cantilever modes share about evenly
+    between the first two (angle shares 0.49 / 0.48 at 50,000 mW/cm^2 on the default and fine levels,
+    which the fit then calls mode 1 on one and mode 2 on the other), while water only lowers the
+    natural frequencies: a motion below the dry first one can only be the beam's slow, thermally
+    paced cycling, which is what the paper's Fig. 5 shows. The shape fit is reported beside it.
+
+    The first regime of cycles (ngslce.verdict) is reported beside them, not measured: its 1 / median
+    period depended on where the verdict split a drifting sequence (doc/accuracy_cost.md).
+    """
     from ngslce.io import read_results
     from ngslce.summary import judge_series, regime_mode
 
@@ -128,19 +144,46 @@ def measure(path: Path) -> dict:
     ts = res["timeseries"]
     out = {"status": _status(path), "end_time_s": float(ts["time"][-1]), "dofs": int(res["model"]["attrs"]["dofs"]),
            "wall_s": float(res["model"]["attrs"].get("wall_time_s", sum(ts["wall_time"]))),
-           "frequency_hz": None, "amplitude_mm": None, "cycles": 0, "shadowed": 0, "mode": None,
-           "regime": "", "qualifies": False, "regimes": []}
+           "frequency_hz": None, "amplitude_mm": None, "cycles": 0, "shadowed": 0, "mode": None, "mode_share": None,
+           "regime": "", "measured": "", "cycle_periods_ms": [], "qualifies": False, "regimes": []}
     # the direction of motion from the whole record (the first cycles are what is measured)
     judged = judge_series(ts["time"], ts["tip_displacement"], ts.get("absorbed_power"),
                           float(res["mesh"]["beam_x2"][-1]), discard_fraction=0.0)
     out["regimes"] = [r.describe() for r in judged.regimes]
     first = next((r for r in judged.regimes if r.kind == "cycles"), None)
-    if first is not None:
-        mode, _ = regime_mode(res, first)
-        out.update(frequency_hz=float(first.frequency), amplitude_mm=1e3 * float(first.amplitude),
-                   cycles=int(first.cycles), shadowed=int(first.shadowed), mode=mode, regime=first.describe(),
-                   qualifies=bool(mode == 1 and first.cycles >= MIN_CYCLES and first.frequency < _dry_first_mode(res)))
+    if first is None:
+        return out
+    out.update(cycles=int(first.cycles), shadowed=int(first.shadowed), regime=first.describe())
+    measured = _measured_cycles(judged.record_cycles, first.first)
+    if measured is None:
+        return out
+    period = measured.period
+    span = Regime("cycles", float(measured.start[0]), float(measured.end[-1]), len(measured),
+                  float(1 / period.mean()), float(measured.amplitude.mean()), int(measured.shadowed.sum()))
+    mode, share = regime_mode(res, span)
+    out.update(frequency_hz=span.frequency, amplitude_mm=1e3 * span.amplitude, mode=mode, mode_share=share,
+               measured=span.describe(), cycle_periods_ms=[round(1e3 * float(x), 2) for x in period],
+               qualifies=bool(span.frequency < _dry_first_mode(res)))
     return out
+
+
+def _measured_cycles(cycles, release: int):
+    """The MEASURED_CYCLES large cycles that follow the release (the record's cycle ``release``, the
+    beam's first swing from its initial bend): None unless there are that many, one after the other.
+
+    Large: at least half the largest swing after the release (the light-axis flutter's are a fifth of
+    the shadowing cycles'). In a row: a small cycle between two large ones is another motion, not the
+    paper's steady cycling.
+    """
+    import numpy as np
+
+    after = np.arange(release + 1, len(cycles))
+    if after.size < MEASURED_CYCLES:
+        return None
+    large = after[cycles.amplitude[after] >= 0.5 * cycles.amplitude[after].max()][:MEASURED_CYCLES]
+    if large.size < MEASURED_CYCLES or np.any(np.diff(large) != 1):
+        return None
+    return cycles.select(large)
 
 
 def _dry_first_mode(res: dict) -> float:
@@ -235,15 +278,9 @@ def results(output_dir=".", mode="full") -> dict:
     if fitted is None:
         return out
     s_star = calibrated_scale(fitted)
-    slope = fitted["slope_hz_per_unit_scale"]
-    if slope is None:  # one first-mode run: the slope of the first-mode cycles however few, next to s*
-        few = sorted((x["scale"], x["frequency_hz"]) for x in runs if x["mode"] == 1 and x["frequency_hz"]
-                     and x["frequency_hz"] < TARGET_FREQUENCY * 2 and x["scale"] >= s_star)[:2]
-        if len(few) == 2 and few[0][0] == s_star:
-            slope = (few[1][1] - few[0][1]) / (few[1][0] - few[0][0])
-            out["slope_from"] = f"first-mode cycles at s = {few[0][0]:g} and {few[1][0]:g} (the latter too few to count)"
+    slope = fitted["slope_hz_per_unit_scale"]  # None with one qualifying run: no slope is invented
     out.update(fitted_scale=fitted["scale"], scale=s_star, bracket=fitted["bracket"], reached=fitted["reached"],
-               min_cycles=MIN_CYCLES, slope_hz_per_unit_scale=slope,
+               measured_cycles=MEASURED_CYCLES, slope_hz_per_unit_scale=slope,
                scale_change_per_percent_frequency=None if not slope else 0.01 * TARGET_FREQUENCY / slope,
                korpas_equivalent_intensity_w_m2=s_star * PAPER_INTENSITY)
     path = Path(output_dir) / f"{CONFIRMATION}.h5"
@@ -272,16 +309,17 @@ def markdown_table(r: dict) -> str:
     def cell(x, fmt):
         return "" if x is None else format(x, fmt)
 
-    lines = ["| law | s | Korpas-equivalent J_o (W/m^2) | status | first regime of cycles | frequency (Hz) "
-             "| amplitude (mm) | mode | first-mode oscillation | dofs | wall (s) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| law | s | Korpas-equivalent J_o (W/m^2) | status | cycles measured | periods (ms) | frequency (Hz) "
+             "| amplitude (mm) | mode (share) | first-mode oscillation | dofs | wall (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     rows = [("korpas-fit, scaled", x) for x in r["ladder"]]
     if r.get("confirmation"):
         rows.append(("paper-calibrated (shipped)", r["confirmation"]))
     for law, x in rows:
         lines.append(f"| {law} | {x['scale']:g} | {x['scale'] * r['paper_intensity_w_m2']:.3g} | {x['status']} "
-                     f"| {x['regime']} | {cell(x['frequency_hz'], '.3f')} | {cell(x['amplitude_mm'], '.3f')} "
-                     f"| {cell(x['mode'], 'd')} | {'yes' if x['qualifies'] else 'no'} | {x['dofs']} "
+                     f"| {x['measured']} | {', '.join(f'{v:g}' for v in x['cycle_periods_ms'])} "
+                     f"| {cell(x['frequency_hz'], '.3f')} | {cell(x['amplitude_mm'], '.3f')} "
+                     f"| {_mode(x)} | {'yes' if x['qualifies'] else 'no'} | {x['dofs']} "
                      f"| {x['wall_s']:.0f} |")
     lines += ["", "Regimes of each run (from t = 0):", ""]
     lines += [f"- s = {x['scale']:g}: " + "; ".join(x["regimes"]) for x in r["ladder"]]
@@ -291,7 +329,6 @@ def markdown_table(r: dict) -> str:
                f"no pair of first-mode runs brackets {r['target_frequency_hz']:g} Hz: the closest run")
         lines += ["", f"- s* = {r['fitted_scale']:.4f} ({how}), shipped as {r['scale']:g}"
                   + ("" if not slope else f"; slope df/ds = {slope:.3f} Hz"
-                     + (f" (from the {r['slope_from']})" if r.get("slope_from") else "")
                      + f"; 1 % of the frequency is a change of {r['scale_change_per_percent_frequency']:.4f} in s")
                   + "."]
         if r.get("residual_hz") is not None:
@@ -301,12 +338,16 @@ def markdown_table(r: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _mode(x: dict) -> str:
+    return "" if x["mode"] is None else f"{x['mode']} ({x['mode_share']:.2f})"
+
+
 def _plain(value):
     return None if isinstance(value, float) and not math.isfinite(value) else str(value)
 
 
 def plot(output_dir=".", mode="full") -> Path:
-    """Frequency of the first regime against s, the target and s*."""
+    """Frequency of the measured cycles against s, the target and s*."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -316,7 +357,7 @@ def plot(output_dir=".", mode="full") -> Path:
     pts = [(x["scale"], x["frequency_hz"]) for x in r["ladder"] if x["frequency_hz"] is not None]
     fig, ax = plt.subplots(figsize=(5, 3.5))
     if pts:
-        ax.plot(*zip(*pts), "o-", label="Fig. 5 scene, first regime")
+        ax.plot(*zip(*pts), "o-", label="Fig. 5 scene, large cycles 2-4")
     ax.axhline(TARGET_FREQUENCY, color="k", lw=0.8, ls="--", label="paper: 9.5 Hz")
     conf = r.get("confirmation")
     if conf and conf["frequency_hz"] is not None:

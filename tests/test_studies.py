@@ -212,6 +212,26 @@ def test_calibration_study_ci_mode_and_its_fit(tmp_path):
     assert cal.fit([]) is None
 
 
+def test_calibration_measures_the_large_cycles_after_the_release():
+    """The cycles measured: the three large ones after the release (the first cycle), in a row; a
+    small cycle among them (another motion) or too few leave nothing to measure."""
+    from ngslce.cycles import Cycles
+
+    cal = load("calibrate_paper_law")
+
+    def cycles(amplitudes):
+        n = len(amplitudes)
+        start = 0.1 * np.arange(n)
+        return Cycles(start, start + 0.1, start + 0.05, np.array(amplitudes, float), np.ones(n, bool),
+                      np.empty(0), np.empty(0), np.zeros(n))
+
+    measured = cal._measured_cycles(cycles([2.8, 1.4, 1.3, 1.2, 1.1, 0.3]), release=0)
+    assert list(measured.amplitude) == [1.4, 1.3, 1.2]  # not the release's 2.8
+    assert cal._measured_cycles(cycles([2.8, 1.4, 0.3, 1.2, 1.1]), release=0) is None  # not in a row
+    assert cal._measured_cycles(cycles([2.8, 1.4, 1.3]), release=0) is None  # two after the release
+    assert list(cal._measured_cycles(cycles([0.1, 2.8, 1.4, 1.3, 1.2]), release=1).amplitude) == [1.4, 1.3, 1.2]
+
+
 def test_remesh_transfer_study_ci_mode():
     """The remesh study on the CI mesh (2 ms in: the mesh hardly deformed, but the water already moving):
     every sample point located on the curved old mesh, and the L2 projection keeping the water's
