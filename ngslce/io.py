@@ -44,6 +44,18 @@ class ResultsWriteError(OSError):
     the file, if any, is untouched."""
 
 
+def descends_from(commit: str, ancestor: str, root: Path) -> bool:
+    """Whether ``commit`` descends from (or is) ``ancestor`` in the git checkout at ``root``; False for
+    no commit ('' or '-'). Raises RuntimeError when git cannot tell (an unknown commit, no checkout)."""
+    if commit in ("", "-"):
+        return False
+    ask = subprocess.run(["git", "merge-base", "--is-ancestor", ancestor, commit], cwd=root,
+                         capture_output=True, text=True, timeout=30)
+    if ask.returncode not in (0, 1):  # 1: not an ancestor; anything else: git could not tell
+        raise RuntimeError(f"cannot tell whether commit {commit} descends from {ancestor}: {ask.stderr.strip()}")
+    return ask.returncode == 0
+
+
 @functools.cache
 def git_commit() -> str:
     """The commit of the ngslce source tree, or '' when it is not a git checkout.

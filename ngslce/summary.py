@@ -149,3 +149,56 @@ def summarize(path, discard_fraction: float = 0.25) -> RunSummary:
 
 
 __all__ = ["RunSummary", "centre_line_angles", "judge_series", "regime_mode", "summarize"]
+
+
+def _same_state(a: dict, b: dict, frequency_tolerance: float) -> bool:
+    """The same verdict word, or "complex" against "oscillating" for one two-line motion: both runs
+    hold the same second line (frequency within ``frequency_tolerance``) and its shares of the first
+    line (over the regime and its halves) overlap, so that which side of the 10 % that makes "complex"
+    a run falls on depends on the window, not on the motion."""
+    if a["verdict"] == b["verdict"]:
+        return True
+    if {a["verdict"], b["verdict"]} != {"oscillating", "complex"}:
+        return False
+    lines = [r.get("second_line_hz") for r in (a, b)]
+    if any(f is None or not math.isfinite(f) for f in lines) or abs(lines[0] / lines[1] - 1) > frequency_tolerance:
+        return False
+    return max(a["second_line_share_min"], b["second_line_share_min"]) <= min(
+        a["second_line_share_max"], b["second_line_share_max"])
+
+
+def runs_agree(a: dict, b: dict, *, frequency_tolerance: float, amplitude_tolerance: float) -> bool:
+    """Whether two runs give the same answer: the same state (the verdict word, or one two-line motion
+    that the words "complex" and "oscillating" split by where its second line's share falls) and mode,
+    and, unless static, frequency and amplitude within the relative tolerances.
+
+    ``a`` and ``b`` are records with the keys ``verdict``, ``mode``, ``frequency_hz`` (Hz),
+    ``amplitude_mm`` (mm) and, for a two-line motion, ``second_line_hz`` and
+    ``second_line_share_min`` / ``_max`` (:meth:`ngslce.verdict.Verdict.as_row`). A failed run agrees
+    with nothing.
+    """
+    if not _same_state(a, b, frequency_tolerance) or a["mode"] != b["mode"] or a["verdict"] == "failed":
+        return False
+    if a["verdict"] == "static":
+        return True
+    return (abs(a["frequency_hz"] / b["frequency_hz"] - 1) <= frequency_tolerance
+            and abs(a["amplitude_mm"] / b["amplitude_mm"] - 1) <= amplitude_tolerance)
+
+
+def band_shares(regimes, start: float, end: float, bands: dict[str, tuple[float, float]]) -> dict[str, float] | None:
+    """Fractions of the time from ``start`` to ``end`` (s) spent in cycles of each band of ``bands``
+    (name -> [low, high) in Hz), rounded to 0.001; the rest is pauses and the gaps between regimes.
+
+    An intermittent motion has no one frequency, but the shares of its kinds of episode can be compared
+    between runs. None for a record that ends before ``start``.
+    """
+    if end <= start:
+        return None
+    shares = dict.fromkeys(bands, 0.0)
+    for r in regimes:
+        overlap = min(r.t_end, end) - max(r.t_start, start)
+        if r.kind != "cycles" or overlap <= 0:
+            continue
+        band = next(b for b, (lo, hi) in bands.items() if lo <= r.frequency < hi)
+        shares[band] += overlap / (end - start)
+    return {b: round(x, 3) for b, x in shares.items()}

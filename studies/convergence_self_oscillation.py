@@ -207,7 +207,7 @@ def run(mode="full", output_dir=".", jobs: int = 1, only: list[str] | None = Non
 def record(path: Path, case: str, level: str, tolerance: float) -> dict:
     """One run's line of the table, from its results file alone."""
     from ngslce.io import read_results
-    from ngslce.summary import summarize
+    from ngslce.summary import band_shares, summarize
 
     res = read_results(path)
     if _status(path) == "failed":  # the solver stopped it: the table says where and why
@@ -252,23 +252,8 @@ def record(path: Path, case: str, level: str, tolerance: float) -> dict:
             "second_line_hz": row.get("second_line_hz"), "second_line_share_min": row.get("second_line_share_min"),
             "second_line_share_max": row.get("second_line_share_max"),
             "chatter_onset_s": onset, "regimes": row.get("regime_split", ""),
-            "late_shares": late_shares(regimes, float(summary.end_time)),
+            "late_shares": band_shares(regimes, LATE_FROM, float(summary.end_time), BANDS),
             "end_time_s": float(summary.end_time)}
-
-
-def late_shares(regimes, end_time: float) -> dict[str, float] | None:
-    """Fractions of the time from LATE_FROM to ``end_time`` spent in cycles of each BANDS band (the rest:
-    pauses and the gaps between regimes); None for a record that ends before LATE_FROM."""
-    if end_time <= LATE_FROM:
-        return None
-    shares = dict.fromkeys(BANDS, 0.0)
-    for r in regimes:
-        overlap = min(r.t_end, end_time) - max(r.t_start, LATE_FROM)
-        if r.kind != "cycles" or overlap <= 0:
-            continue
-        band = next(b for b, (lo, hi) in BANDS.items() if lo <= r.frequency < hi)
-        shares[band] += overlap / (end_time - LATE_FROM)
-    return {b: round(x, 3) for b, x in shares.items()}
 
 
 def table(output_dir=".", mode="full", unfinished: bool = False) -> list[dict]:
@@ -284,29 +269,11 @@ def table(output_dir=".", mode="full", unfinished: bool = False) -> list[dict]:
     return out
 
 
-def _same_state(a: dict, b: dict) -> bool:
-    """The same verdict word, or "complex" against "oscillating" for one two-line motion: both runs
-    hold the same second line (frequency within FREQUENCY_TOLERANCE) and its shares of the first line
-    (over the regime and its halves) overlap, so that which side of the 10 % that makes "complex" a
-    run falls on depends on the window, not on the motion."""
-    if a["verdict"] == b["verdict"]:
-        return True
-    if {a["verdict"], b["verdict"]} != {"oscillating", "complex"}:
-        return False
-    lines = [r.get("second_line_hz") for r in (a, b)]
-    if any(f is None or not math.isfinite(f) for f in lines) or abs(lines[0] / lines[1] - 1) > FREQUENCY_TOLERANCE:
-        return False
-    return max(a["second_line_share_min"], b["second_line_share_min"]) <= min(
-        a["second_line_share_max"], b["second_line_share_max"])
-
-
 def _agree(a: dict, b: dict) -> bool:
-    if not _same_state(a, b) or a["mode"] != b["mode"] or a["verdict"] == "failed":
-        return False
-    if a["verdict"] == "static":
-        return True
-    return (abs(a["frequency_hz"] / b["frequency_hz"] - 1) <= FREQUENCY_TOLERANCE
-            and abs(a["amplitude_mm"] / b["amplitude_mm"] - 1) <= AMPLITUDE_TOLERANCE)
+    """Whether two records agree within FREQUENCY_TOLERANCE and AMPLITUDE_TOLERANCE (the criterion's)."""
+    from ngslce.summary import runs_agree
+
+    return runs_agree(a, b, frequency_tolerance=FREQUENCY_TOLERANCE, amplitude_tolerance=AMPLITUDE_TOLERANCE)
 
 
 def converged(records: list[dict], case: str, mode="full") -> bool | None:
@@ -323,17 +290,12 @@ def converged(records: list[dict], case: str, mode="full") -> bool | None:
 
 def _of_current_model(commit: str) -> bool:
     """Whether a record's commit descends from :data:`MODEL_SINCE` (asked of this checkout's git)."""
-    import subprocess
+    from ngslce.io import descends_from
 
-    if commit in ("", "-"):
-        return False
-    root = Path(__file__).resolve().parents[1]
-    ask = subprocess.run(["git", "merge-base", "--is-ancestor", MODEL_SINCE, commit], cwd=root,
-                         capture_output=True, text=True)
-    if ask.returncode not in (0, 1):  # 1: not an ancestor; anything else: git could not tell
-        raise SystemExit(f"convergence.json: cannot tell whether commit {commit} descends from "
-                         f"{MODEL_SINCE}: {ask.stderr.strip()}")
-    return ask.returncode == 0
+    try:
+        return descends_from(commit, MODEL_SINCE, Path(__file__).resolve().parents[1])
+    except RuntimeError as err:
+        raise SystemExit(f"convergence.json: {err}") from None
 
 
 def write_json(output_dir=".", mode="full", path=None) -> Path:

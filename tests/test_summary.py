@@ -1,5 +1,7 @@
 """Run summaries from results files: the tip's principal motion, its frequency and kind."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -83,3 +85,16 @@ def test_a_regime_the_snapshots_do_not_resolve_has_no_mode(monkeypatch):
     slow = SimpleNamespace(kind="cycles", t_start=0.0, t_end=0.4, frequency=9.0)
     assert summary.regime_mode(res, fast) == (None, None)
     assert summary.regime_mode(res, slow) == (1, 0.9)
+
+
+def test_band_shares_of_an_intermittent_record():
+    """Time shares per frequency band after a start time: a regime is counted for its overlap only,
+    rest and gaps count for no band (here 0.2 s of 30 Hz and 0.3 s of 90 Hz out of 1 s)."""
+    from ngslce.cycles import Regime
+    from ngslce.summary import band_shares
+
+    regimes = [Regime("cycles", 0.0, 0.7, 6, 10.0, 1e-3, 6), Regime("rest", 0.7, 0.8, 0, math.nan, 0.0, 0),
+               Regime("cycles", 0.8, 1.0, 6, 30.0, 2e-4, 0), Regime("cycles", 1.0, 1.5, 30, 90.0, 1e-4, 0)]
+    bands = {"slow": (0.0, 20.0), "mid": (20.0, 70.0), "fast": (70.0, math.inf)}
+    assert band_shares(regimes, 0.6, 1.6, bands) == {"slow": 0.1, "mid": 0.2, "fast": 0.5}
+    assert band_shares(regimes, 0.6, 0.5, bands) is None  # ends before the start: nothing to share
