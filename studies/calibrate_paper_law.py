@@ -61,6 +61,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from ngslce.cycles import Regime
+from ngslce.resolution import RESOLUTION_LEVELS
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
@@ -72,9 +73,18 @@ PAPER_INTENSITY = 1.8e5  # W/m^2 (18,000 mW/cm^2)
 #: 9.5 Hz near s = 2.5 by interpolation. (Before the fix the same runs gave 8.3-8.4 Hz at s = 2.78 and
 #: the ladder was 2.8-3.6.)
 LADDER = (2.2, 2.4, 2.6, 2.8)
-MODES = {"full": {"ladder": LADDER, "end_time": 1.0, "mesh": {}},
-         "ci": {"ladder": (2.8, 3.6), "end_time": 0.03,
-                "mesh": {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3}}}
+#: the level the law is fitted on, and its scales: the fine level, whose large cycles are within 0.12 %
+#: of the extra-fine level's in frequency where the default level's are 2.5 % slow (at 50,000 mW/cm^2,
+#: doc/accuracy_cost.md) -- a 2.5 % bias the fit would carry into s*. Its scales: those of the default
+#: ladder that bracket 9.5 Hz there (the fine level's frequency is a little higher, so the bracket holds)
+FINE_LADDER = (2.4, 2.6)
+#: mode -> level -> ([mesh] values, scales); "fit": the level s* is fitted on (the others: how s* moves
+#: with the resolution)
+MODES = {"full": {"levels": {"default": ({}, LADDER), "fine": (RESOLUTION_LEVELS["fine"], FINE_LADDER)},
+                  "fit": "fine", "end_time": 1.0},
+         "ci": {"levels": {"coarse": ({"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3},
+                                      (2.8, 3.6))},
+                "fit": "coarse", "end_time": 0.03}}
 #: the cycles measured: this many large ones after the release from the initial bend, in a row -- the
 #: paper's Fig. 5 shows the tip cycling steadily, and on the fixed Stokes model every scene of the family
 #: keeps 4-5 large cycles before its motion changes (doc/convergence.md); the release itself (112 ms at
@@ -91,14 +101,16 @@ def run_name(scale: float | None) -> str:
     return CONFIRMATION if scale is None else f"scale{scale:.4g}"
 
 
-def scene(scale: float, mode="full"):
-    """The Fig. 5 scene with the Korpas fit scaled by ``scale``, the paper's intensity, one thread."""
+def scene(scale: float, mode="full", level: str | None = None):
+    """The Fig. 5 scene with the Korpas fit scaled by ``scale``, the paper's intensity, one thread, on
+    ``level`` (default: the mode's fitting level)."""
     from ngslce.scene import load_scene
 
     m = MODES[mode]
+    mesh = m["levels"][level or m["fit"]][0]
     s = load_scene(SCENE)
     s = s.with_stretch_law(kind="korpas-fit", temperature_scale=scale)
-    return s.replace(name=run_name(scale), mesh=dataclasses.replace(s.mesh, **m["mesh"]),
+    return s.replace(name=run_name(scale), mesh=dataclasses.replace(s.mesh, **mesh),
                      light=dataclasses.replace(s.light, peak_intensity=PAPER_INTENSITY),
                      analysis=dataclasses.replace(s.analysis, end_time=m["end_time"]),
                      solver=dataclasses.replace(s.solver, threads=1),
@@ -111,13 +123,20 @@ def _status(path: Path) -> str | None:
     return results_status(path)
 
 
+def results_path(output_dir, level: str, scale: float | None) -> Path:
+    """Where a run's results file is: ``output_dir/level/scale<s>.h5`` (None: the shipped law's)."""
+    return Path(output_dir) / level / f"{run_name(scale)}.h5"
+
+
 def _run_one(args) -> str:
     """Run one scale into ``output_dir``; a killed run goes on from its checkpoint, a finished one is kept."""
-    scale, mode, output_dir = args
+    scale, level, mode, output_dir = args
     from ngslce.sweep import run_or_resume
 
-    path = Path(output_dir) / f"{run_name(scale)}.h5"
-    run_or_resume(shipped_scene(mode) if scale is None else scene(scale, mode), path, anew_if_other=True)
+    path = results_path(output_dir, level, scale)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    chosen = shipped_scene(mode, level) if scale is None else scene(scale, mode, level)
+    run_or_resume(chosen, path, anew_if_other=True)
     return str(path)  # a failed run is kept as "failed": measure() says so
 
 
@@ -225,29 +244,29 @@ def calibrated_scale(fitted: dict) -> float:
     return float(f"{fitted['scale']:.3g}")
 
 
-def shipped_scene(mode="full"):
+def shipped_scene(mode="full", level: str | None = None):
     """The Fig. 5 scene with the shipped law, ``kind = "paper-calibrated"``, at the paper's intensity."""
-    s = scene(1.0, mode)
+    s = scene(1.0, mode, level)
     return s.with_stretch_law(kind="paper-calibrated", temperature_scale=1.0).replace(name=CONFIRMATION)
 
 
 def run(mode="full", output_dir=".", jobs: int = 1) -> dict:
-    """The ladder, then, once ngslce ships s* as PAPER_CALIBRATED_SCALE, the confirmation run of the
-    shipped law; returns :func:`results`."""
+    """The ladders (the cheaper levels first), then, once ngslce ships s* as PAPER_CALIBRATED_SCALE,
+    the confirmation run of the shipped law on the fitting level; returns :func:`results`."""
     from ngslce.materials import PAPER_CALIBRATED_SCALE
 
-    Path(output_dir).mkdir(parents=True, exist_ok=True)
-    work = [(s, mode, str(output_dir)) for s in MODES[mode]["ladder"]]
+    m = MODES[mode]
+    work = [(s, level, mode, str(output_dir)) for level, (_, ladder) in m["levels"].items() for s in ladder]
     if jobs <= 1:
         for w in work:
             _run_one(w)
     else:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             list(pool.map(_run_one, work))
-    fitted = fit(_points(output_dir, MODES[mode]["ladder"]))
+    fitted = fit(_points(output_dir, mode, m["fit"]))
     if fitted is not None:
         if calibrated_scale(fitted) == PAPER_CALIBRATED_SCALE:
-            _run_one((None, mode, str(output_dir)))
+            _run_one((None, m["fit"], mode, str(output_dir)))
         else:
             print(f"the ladder fits s* = {calibrated_scale(fitted):g}; ngslce.materials ships "
                   f"PAPER_CALIBRATED_SCALE = {PAPER_CALIBRATED_SCALE:g}: set it to s*, then run again to "
@@ -255,11 +274,11 @@ def run(mode="full", output_dir=".", jobs: int = 1) -> dict:
     return results(output_dir, mode)
 
 
-def _points(output_dir, scales) -> list[tuple[float, float]]:
-    """(scale, frequency) of the completed runs that oscillate in the first mode."""
+def _points(output_dir, mode: str, level: str) -> list[tuple[float, float]]:
+    """(scale, frequency) of the level's completed runs that oscillate in the first mode."""
     pts = []
-    for s in scales:
-        path = Path(output_dir) / f"{run_name(s)}.h5"
+    for s in MODES[mode]["levels"][level][1]:
+        path = results_path(output_dir, level, s)
         if path.exists():
             m = measure(path)
             if m["qualifies"] and m["status"] == "completed":
@@ -268,29 +287,36 @@ def _points(output_dir, scales) -> list[tuple[float, float]]:
 
 
 def results(output_dir=".", mode="full") -> dict:
-    """Everything calibration.json holds, from the results files alone."""
-    ladder = MODES[mode]["ladder"]
-    runs = [{"scale": s, **measure(Path(output_dir) / f"{run_name(s)}.h5")} for s in ladder
-            if (Path(output_dir) / f"{run_name(s)}.h5").exists()]
+    """Everything calibration.json holds, from the results files alone: every level's ladder and fit,
+    s* from the fitting level's, and the shipped law's own run."""
+    m = MODES[mode]
+    runs = [{"level": level, "scale": s, **measure(results_path(output_dir, level, s))}
+            for level, (_, ladder) in m["levels"].items() for s in ladder
+            if results_path(output_dir, level, s).exists()]
     out = {"target_frequency_hz": TARGET_FREQUENCY, "paper_intensity_w_m2": PAPER_INTENSITY,
-           "law": "korpas-fit", "ladder": runs, "fitted_scale": None, "scale": None, "confirmation": None}
-    fitted = fit(_points(output_dir, ladder))
+           "law": "korpas-fit", "fitted_on": m["fit"], "measured_cycles": MEASURED_CYCLES, "ladder": runs,
+           "fits": {}, "fitted_scale": None, "scale": None, "confirmation": None}
+    for level in m["levels"]:
+        fitted = fit(_points(output_dir, mode, level))
+        out["fits"][level] = fitted and dict(fitted, rounded=calibrated_scale(fitted))
+    fitted = out["fits"][m["fit"]]
     if fitted is None:
         return out
     s_star = calibrated_scale(fitted)
     slope = fitted["slope_hz_per_unit_scale"]  # None with one qualifying run: no slope is invented
     out.update(fitted_scale=fitted["scale"], scale=s_star, bracket=fitted["bracket"], reached=fitted["reached"],
-               measured_cycles=MEASURED_CYCLES, slope_hz_per_unit_scale=slope,
+               slope_hz_per_unit_scale=slope,
                scale_change_per_percent_frequency=None if not slope else 0.01 * TARGET_FREQUENCY / slope,
                korpas_equivalent_intensity_w_m2=s_star * PAPER_INTENSITY)
-    path = Path(output_dir) / f"{CONFIRMATION}.h5"
+    path = results_path(output_dir, m["fit"], None)
     if path.exists():
         from ngslce.materials import PAPER_CALIBRATED_SCALE
 
-        m = measure(path)
-        out["confirmation"] = {"law": "paper-calibrated", "scale": PAPER_CALIBRATED_SCALE, **m}
-        if m["frequency_hz"] is not None:
-            out["residual_hz"] = m["frequency_hz"] - TARGET_FREQUENCY
+        measured = measure(path)
+        out["confirmation"] = {"law": "paper-calibrated", "level": m["fit"], "scale": PAPER_CALIBRATED_SCALE,
+                               **measured}
+        if measured["frequency_hz"] is not None:
+            out["residual_hz"] = measured["frequency_hz"] - TARGET_FREQUENCY
     return out
 
 
@@ -309,20 +335,21 @@ def markdown_table(r: dict) -> str:
     def cell(x, fmt):
         return "" if x is None else format(x, fmt)
 
-    lines = ["| law | s | Korpas-equivalent J_o (W/m^2) | status | cycles measured | periods (ms) | frequency (Hz) "
-             "| amplitude (mm) | mode (share) | first-mode oscillation | dofs | wall (s) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| level | law | s | Korpas-equivalent J_o (W/m^2) | status | cycles measured | periods (ms) "
+             "| frequency (Hz) | amplitude (mm) | mode (share) | first-mode oscillation | dofs | wall (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     rows = [("korpas-fit, scaled", x) for x in r["ladder"]]
     if r.get("confirmation"):
         rows.append(("paper-calibrated (shipped)", r["confirmation"]))
     for law, x in rows:
-        lines.append(f"| {law} | {x['scale']:g} | {x['scale'] * r['paper_intensity_w_m2']:.3g} | {x['status']} "
+        lines.append(f"| {x['level']} | {law} | {x['scale']:g} | {x['scale'] * r['paper_intensity_w_m2']:.3g} "
+                     f"| {x['status']} "
                      f"| {x['measured']} | {', '.join(f'{v:g}' for v in x['cycle_periods_ms'])} "
                      f"| {cell(x['frequency_hz'], '.3f')} | {cell(x['amplitude_mm'], '.3f')} "
                      f"| {_mode(x)} | {'yes' if x['qualifies'] else 'no'} | {x['dofs']} "
                      f"| {x['wall_s']:.0f} |")
     lines += ["", "Regimes of each run (from t = 0):", ""]
-    lines += [f"- s = {x['scale']:g}: " + "; ".join(x["regimes"]) for x in r["ladder"]]
+    lines += [f"- {x['level']}, s = {x['scale']:g}: " + "; ".join(x["regimes"]) for x in r["ladder"]]
     if r.get("scale") is not None:
         slope = r["slope_hz_per_unit_scale"]
         how = (f"between s = {r['bracket'][0]:g} and {r['bracket'][1]:g}" if r["reached"] else
@@ -330,7 +357,10 @@ def markdown_table(r: dict) -> str:
         lines += ["", f"- s* = {r['fitted_scale']:.4f} ({how}), shipped as {r['scale']:g}"
                   + ("" if not slope else f"; slope df/ds = {slope:.3f} Hz"
                      + f"; 1 % of the frequency is a change of {r['scale_change_per_percent_frequency']:.4f} in s")
-                  + "."]
+                  + f", on the {r['fitted_on']} level."]
+        lines += [f"- the {level} level's ladder alone would fit s* = {f['scale']:.4f}"
+                  + ("" if f["reached"] else " (not bracketed: its closest run)") + "."
+                  for level, f in r["fits"].items() if level != r["fitted_on"] and f is not None]
         if r.get("residual_hz") is not None:
             lines.append(f"- the shipped law's own run: {r['confirmation']['frequency_hz']:.3f} Hz, residual "
                          f"{r['residual_hz']:+.3f} Hz ({100 * r['residual_hz'] / r['target_frequency_hz']:+.2f} %) "
@@ -354,10 +384,12 @@ def plot(output_dir=".", mode="full") -> Path:
     import matplotlib.pyplot as plt
 
     r = results(output_dir, mode)
-    pts = [(x["scale"], x["frequency_hz"]) for x in r["ladder"] if x["frequency_hz"] is not None]
     fig, ax = plt.subplots(figsize=(5, 3.5))
-    if pts:
-        ax.plot(*zip(*pts), "o-", label="Fig. 5 scene, large cycles 2-4")
+    for level in MODES[mode]["levels"]:
+        pts = [(x["scale"], x["frequency_hz"]) for x in r["ladder"]
+               if x["level"] == level and x["frequency_hz"] is not None]
+        if pts:
+            ax.plot(*zip(*pts), "o-", label=f"Fig. 5 scene, large cycles 2-4, {level} level")
     ax.axhline(TARGET_FREQUENCY, color="k", lw=0.8, ls="--", label="paper: 9.5 Hz")
     conf = r.get("confirmation")
     if conf and conf["frequency_hz"] is not None:

@@ -202,7 +202,8 @@ def test_calibration_study_ci_mode_and_its_fit(tmp_path):
     assert [x["scale"] for x in out["ladder"]] == [2.8, 3.6]
     assert all(x["status"] == "completed" and not x["qualifies"] for x in out["ladder"])
     assert out["scale"] is None  # nothing to fit: the table says so, no value is invented
-    assert "| korpas-fit, scaled | 2.8 |" in cal.markdown_table(out)
+    assert "| coarse | korpas-fit, scaled | 2.8 |" in cal.markdown_table(out)
+    assert out["fits"] == {"coarse": None} and (tmp_path / "coarse" / "scale2.8.h5").exists()
     assert cal.plot(tmp_path, "ci").exists()
     reached = cal.fit([(2.8, 8.4), (3.0, 8.8), (3.4, 9.6)])
     assert reached["reached"] and reached["bracket"] == [3.0, 3.4]
