@@ -71,8 +71,9 @@ PAPER_INTENSITY = 1.8e5  # W/m^2 (18,000 mW/cm^2)
 #: runs give the first shadowing cycles at 5.9-7.4 Hz at 3.5e5 W/m^2 (s = 1.94 at the paper's J_o; three
 #: or four cycles, a transient) and 10.9 Hz at 5e5 (s = 2.78; five cycles), doc/data/convergence.json:
 #: 9.5 Hz near s = 2.5 by interpolation. (Before the fix the same runs gave 8.3-8.4 Hz at s = 2.78 and
-#: the ladder was 2.8-3.6.)
-LADDER = (2.2, 2.4, 2.6, 2.8)
+#: the ladder was 2.8-3.6.) Steps of 0.1: the large cycles come and go between neighbouring scales (at
+#: 2.6 none, at 2.4 and 2.8 some), so the ladder is a map of where they are, not a curve to interpolate.
+LADDER = (2.2, 2.3, 2.4, 2.5, 2.6, 2.7, 2.8)
 #: the level the law is fitted on, and its scales: the fine level, whose large cycles are within 0.12 %
 #: of the extra-fine level's in frequency where the default level's are 2.5 % slow (at 50,000 mW/cm^2,
 #: doc/accuracy_cost.md) -- a 2.5 % bias the fit would carry into s*. Its scales: those of the default
@@ -218,25 +219,30 @@ def _dry_first_mode(res: dict) -> float:
     return float(euler_bernoulli_frequencies(loads_scene(res["scene"]), 1)[0])
 
 
-def fit(points: list[tuple[float, float]], target: float = TARGET_FREQUENCY) -> dict | None:
-    """s* from (scale, frequency in Hz) of the runs that oscillate in the first mode.
+def fit(points: list[tuple[float, float | None]], target: float = TARGET_FREQUENCY) -> dict | None:
+    """s* from (scale, frequency in Hz) of a level's runs, None for a run that does not oscillate in
+    the first mode.
 
-    Linear between the two scales that bracket ``target`` (``reached`` True); if none do, the scale
-    whose frequency is closest to it (``reached`` False: the family falls short; no extrapolation).
-    The slope df/ds is that of the qualifying runs next to s*; None with fewer than one point.
+    Linear between two neighbouring scales that both oscillate and bracket ``target`` (``reached``
+    True): a run between them that does not oscillate says the family is not one curve there, so no
+    line is drawn across it. If no such pair exists, the oscillating scale whose frequency is closest
+    to it (``reached`` False: the family falls short; no extrapolation). The slope df/ds is that of
+    the oscillating neighbours of s*; None without one. None when no run oscillates.
     """
     pts = sorted(points)
-    if not pts:
+    good = [(s, f) for s, f in pts if f is not None]
+    if not good:
         return None
     for (s0, f0), (s1, f1) in zip(pts, pts[1:]):
-        if (f0 - target) * (f1 - target) <= 0 and f0 != f1:
+        if f0 is not None and f1 is not None and (f0 - target) * (f1 - target) <= 0 and f0 != f1:
             slope = (f1 - f0) / (s1 - s0)
             return {"scale": s0 + (target - f0) / slope, "slope_hz_per_unit_scale": slope,
                     "bracket": [s0, s1], "reached": True}
-    best = min(range(len(pts)), key=lambda i: abs(pts[i][1] - target))
-    near = pts[max(best - 1, 0):best + 2] if len(pts) > 1 else []
+    best = min(good, key=lambda p: abs(p[1] - target))
+    i = pts.index(best)
+    near = [p for p in pts[max(i - 1, 0):i + 2] if p[1] is not None]
     slope = (near[-1][1] - near[0][1]) / (near[-1][0] - near[0][0]) if len(near) > 1 else None
-    return {"scale": pts[best][0], "slope_hz_per_unit_scale": slope, "bracket": None, "reached": False}
+    return {"scale": best[0], "slope_hz_per_unit_scale": slope, "bracket": None, "reached": False}
 
 
 def calibrated_scale(fitted: dict) -> float:
@@ -274,15 +280,16 @@ def run(mode="full", output_dir=".", jobs: int = 1) -> dict:
     return results(output_dir, mode)
 
 
-def _points(output_dir, mode: str, level: str) -> list[tuple[float, float]]:
-    """(scale, frequency) of the level's completed runs that oscillate in the first mode."""
+def _points(output_dir, mode: str, level: str) -> list[tuple[float, float | None]]:
+    """(scale, frequency) of the level's completed runs; frequency None where a run does not oscillate
+    in the first mode."""
     pts = []
     for s in MODES[mode]["levels"][level][1]:
         path = results_path(output_dir, level, s)
         if path.exists():
             m = measure(path)
-            if m["qualifies"] and m["status"] == "completed":
-                pts.append((s, m["frequency_hz"]))
+            if m["status"] == "completed":
+                pts.append((s, m["frequency_hz"] if m["qualifies"] else None))
     return pts
 
 

@@ -210,7 +210,11 @@ def test_calibration_study_ci_mode_and_its_fit(tmp_path):
     assert reached["scale"] == pytest.approx(3.0 + 0.7 / 2.0)  # 8.8 Hz + 2 Hz per unit of s
     short = cal.fit([(2.8, 8.4), (3.0, 8.8)])
     assert not short["reached"] and short["scale"] == 3.0 and short["slope_hz_per_unit_scale"] == pytest.approx(2.0)
-    assert cal.fit([]) is None
+    assert cal.fit([]) is None and cal.fit([(2.6, None)]) is None
+    # no line across a run that does not oscillate (measured on the default level: 7.9 Hz at s = 2.4,
+    # none at 2.6, 11.2 Hz at 2.8): the closest oscillating run, without a slope
+    gap = cal.fit([(2.4, 7.9), (2.6, None), (2.8, 11.2)])
+    assert not gap["reached"] and gap["scale"] == 2.4 and gap["slope_hz_per_unit_scale"] is None
 
 
 def test_calibration_measures_the_large_cycles_after_the_release():
