@@ -59,6 +59,7 @@ import json
 import math
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import NamedTuple
 
 from ngslce.cycles import Regime
 from ngslce.resolution import RESOLUTION_LEVELS
@@ -73,18 +74,32 @@ PAPER_INTENSITY = 1.8e5  # W/m^2 (18,000 mW/cm^2)
 #: 9.5 Hz near s = 2.5 by interpolation. (Before the fix the same runs gave 8.3-8.4 Hz at s = 2.78 and
 #: the ladder was 2.8-3.6.) Steps of 0.1: the large cycles come and go between neighbouring scales (at
 #: 2.6 none, at 2.4 and 2.8 some), so the ladder is a map of where they are, not a curve to interpolate.
+class Ladder(NamedTuple):
+    """A set of runs: the [mesh] values, the scales, and the time tolerance (None: the scene's, 1e-3)."""
+
+    mesh: dict
+    scales: tuple[float, ...]
+    tolerance: float | None = None
+
+
 LADDER = (2.2, 2.3, 2.4, 2.5, 2.6, 2.7, 2.8)
 #: the level the law is fitted on, and its scales: the fine level, whose large cycles are within 0.12 %
 #: of the extra-fine level's in frequency where the default level's are 2.5 % slow (at 50,000 mW/cm^2,
 #: doc/accuracy_cost.md) -- a 2.5 % bias the fit would carry into s*. Its scales: those of the default
 #: ladder that bracket 9.5 Hz there (the fine level's frequency is a little higher, so the bracket holds)
 FINE_LADDER = (2.4, 2.6)
-#: mode -> level -> ([mesh] values, scales); "fit": the level s* is fitted on (the others: how s* moves
-#: with the resolution)
-MODES = {"full": {"levels": {"default": ({}, LADDER), "fine": (RESOLUTION_LEVELS["fine"], FINE_LADDER)},
+#: the scales run again on the default level at half its time tolerance: the large swings at ~8 Hz
+#: that a loose tolerance keeps in the strongly driven convergence runs vanish at 5e-4
+#: (doc/convergence.md), so the large cycles the fit reads must survive it
+TOLERANCE_CHECK = (2.4, 2.8)
+#: mode -> run set -> Ladder; "fit": the set s* is fitted on (the others: how s* moves with the
+#: resolution and the time tolerance)
+MODES = {"full": {"levels": {"default": Ladder({}, LADDER),
+                             "default, tolerance 5e-4": Ladder({}, TOLERANCE_CHECK, 5e-4),
+                             "fine": Ladder(RESOLUTION_LEVELS["fine"], FINE_LADDER)},
                   "fit": "fine", "end_time": 1.0},
-         "ci": {"levels": {"coarse": ({"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3},
-                                      (2.8, 3.6))},
+         "ci": {"levels": {"coarse": Ladder({"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3},
+                                            (2.8, 3.6))},
                 "fit": "coarse", "end_time": 0.03}}
 #: the cycles measured: this many large ones after the release from the initial bend, in a row -- the
 #: paper's Fig. 5 shows the tip cycling steadily, and on the fixed Stokes model every scene of the family
@@ -108,10 +123,12 @@ def scene(scale: float, mode="full", level: str | None = None):
     from ngslce.scene import load_scene
 
     m = MODES[mode]
-    mesh = m["levels"][level or m["fit"]][0]
+    runs = m["levels"][level or m["fit"]]
     s = load_scene(SCENE)
     s = s.with_stretch_law(kind="korpas-fit", temperature_scale=scale)
-    return s.replace(name=run_name(scale), mesh=dataclasses.replace(s.mesh, **mesh),
+    if runs.tolerance is not None:
+        s = s.replace(time=dataclasses.replace(s.time, tolerance=runs.tolerance))
+    return s.replace(name=run_name(scale), mesh=dataclasses.replace(s.mesh, **runs.mesh),
                      light=dataclasses.replace(s.light, peak_intensity=PAPER_INTENSITY),
                      analysis=dataclasses.replace(s.analysis, end_time=m["end_time"]),
                      solver=dataclasses.replace(s.solver, threads=1),
@@ -126,7 +143,7 @@ def _status(path: Path) -> str | None:
 
 def results_path(output_dir, level: str, scale: float | None) -> Path:
     """Where a run's results file is: ``output_dir/level/scale<s>.h5`` (None: the shipped law's)."""
-    return Path(output_dir) / level / f"{run_name(scale)}.h5"
+    return Path(output_dir) / level.replace(", ", "_").replace(" ", "") / f"{run_name(scale)}.h5"
 
 
 def _run_one(args) -> str:
@@ -262,7 +279,7 @@ def run(mode="full", output_dir=".", jobs: int = 1) -> dict:
     from ngslce.materials import PAPER_CALIBRATED_SCALE
 
     m = MODES[mode]
-    work = [(s, level, mode, str(output_dir)) for level, (_, ladder) in m["levels"].items() for s in ladder]
+    work = [(s, level, mode, str(output_dir)) for level, runs in m["levels"].items() for s in runs.scales]
     if jobs <= 1:
         for w in work:
             _run_one(w)
@@ -284,7 +301,7 @@ def _points(output_dir, mode: str, level: str) -> list[tuple[float, float | None
     """(scale, frequency) of the level's completed runs; frequency None where a run does not oscillate
     in the first mode."""
     pts = []
-    for s in MODES[mode]["levels"][level][1]:
+    for s in MODES[mode]["levels"][level].scales:
         path = results_path(output_dir, level, s)
         if path.exists():
             m = measure(path)
@@ -298,7 +315,7 @@ def results(output_dir=".", mode="full") -> dict:
     s* from the fitting level's, and the shipped law's own run."""
     m = MODES[mode]
     runs = [{"level": level, "scale": s, **measure(results_path(output_dir, level, s))}
-            for level, (_, ladder) in m["levels"].items() for s in ladder
+            for level, runs in m["levels"].items() for s in runs.scales
             if results_path(output_dir, level, s).exists()]
     out = {"target_frequency_hz": TARGET_FREQUENCY, "paper_intensity_w_m2": PAPER_INTENSITY,
            "law": "korpas-fit", "fitted_on": m["fit"], "measured_cycles": MEASURED_CYCLES, "ladder": runs,
