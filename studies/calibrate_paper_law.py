@@ -85,9 +85,10 @@ class Ladder(NamedTuple):
 LADDER = (2.2, 2.3, 2.4, 2.5, 2.6, 2.7, 2.8)
 #: the level the law is fitted on, and its scales: the fine level, whose large cycles are within 0.12 %
 #: of the extra-fine level's in frequency where the default level's are 2.5 % slow (at 50,000 mW/cm^2,
-#: doc/accuracy_cost.md) -- a 2.5 % bias the fit would carry into s*. Its scales: those of the default
-#: ladder that bracket 9.5 Hz there (the fine level's frequency is a little higher, so the bracket holds)
-FINE_LADDER = (2.4, 2.6)
+#: doc/accuracy_cost.md) -- a 2.5 % bias the fit would carry into s*. Its scales: first 2.4 and 2.6,
+#: about the default ladder's 9.5 Hz; neither has large cycles on this level (the default level's slow
+#: ~7.9 Hz ones at 2.3-2.5 do not survive the refinement), so 2.7 and 2.8 for the fast ones
+FINE_LADDER = (2.4, 2.6, 2.7, 2.8)
 #: the scales run again on the default level at half its time tolerance: the large swings at ~8 Hz
 #: that a loose tolerance keeps in the strongly driven convergence runs vanish at 5e-4
 #: (doc/convergence.md), so the large cycles the fit reads must survive it
