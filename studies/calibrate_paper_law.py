@@ -61,7 +61,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import NamedTuple
 
-from ngslce.cycles import Regime
+from ngslce.cycles import PERIOD_JUMP, Regime
 from ngslce.resolution import RESOLUTION_LEVELS
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
@@ -210,8 +210,10 @@ def _measured_cycles(cycles, release: int):
     beam's first swing from its initial bend): None unless there are that many, one after the other.
 
     Large: at least half the largest swing after the release (the light-axis flutter's are a fifth of
-    the shadowing cycles'). In a row: a small cycle between two large ones is another motion, not the
-    paper's steady cycling.
+    the shadowing cycles'). In a row, with periods within the verdict's PERIOD_JUMP of each other: a
+    small cycle between two large ones, or a fast one among them (at s = 2.7 on the default level two
+    cycles of ~90 ms, then one of 34 ms at half their swing), is another motion, not the paper's
+    steady cycling.
     """
     import numpy as np
 
@@ -220,6 +222,9 @@ def _measured_cycles(cycles, release: int):
         return None
     large = after[cycles.amplitude[after] >= 0.5 * cycles.amplitude[after].max()][:MEASURED_CYCLES]
     if large.size < MEASURED_CYCLES or np.any(np.diff(large) != 1):
+        return None
+    period = cycles.period[large]
+    if period.max() > PERIOD_JUMP * period.min():  # one motion's cycles, as the verdict splits them
         return None
     return cycles.select(large)
 

@@ -1,5 +1,6 @@
 """The study scripts run in quick mode, and what they plot is checked against the inputs."""
 
+import dataclasses
 import importlib.util
 from pathlib import Path
 
@@ -234,6 +235,9 @@ def test_calibration_measures_the_large_cycles_after_the_release():
     assert list(measured.amplitude) == [1.4, 1.3, 1.2]  # not the release's 2.8
     assert cal._measured_cycles(cycles([2.8, 1.4, 0.3, 1.2, 1.1]), release=0) is None  # not in a row
     assert cal._measured_cycles(cycles([2.8, 1.4, 1.3]), release=0) is None  # two after the release
+    fast = cycles([2.8, 1.4, 1.3, 0.8])
+    fast = dataclasses.replace(fast, end=fast.start + np.array([0.1, 0.09, 0.09, 0.034]))
+    assert cal._measured_cycles(fast, release=0) is None  # a 34 ms cycle among ~90 ms ones
     assert list(cal._measured_cycles(cycles([0.1, 2.8, 1.4, 1.3, 1.2]), release=1).amplitude) == [1.4, 1.3, 1.2]
 
 
