@@ -54,10 +54,11 @@ KORPAS_DATA_MAXIMUM = 393.15
 #: Width (K) of the paper-calibrated law's smooth cap: at 12 K below the cap it moves the effective
 #: temperature by 2 e^-6 K = 5e-3 K (the Fig. 5 scene's hottest effective temperature, 381 K).
 CAP_WIDTH = 2.0
-#: The paper-calibrated law's temperature scale s*, fitted by studies/calibrate_paper_law.py (the
-#: largest scale whose Fig. 5 scene keeps a first-mode oscillation: 8.29 Hz against the paper's 9.5;
-#: doc/calibration.md); tests/test_materials.py holds it to doc/data/calibration.json.
-PAPER_CALIBRATED_SCALE = 2.8
+#: The paper-calibrated law's temperature scale s*, fitted by studies/calibrate_paper_law.py on the fine
+#: level: the scale whose Fig. 5 scene's large shadowing cycles come closest to the paper's 9.5 Hz
+#: (11.1 Hz at 2.7; none at 2.4 and 2.6; doc/calibration.md); tests/test_materials.py holds it to
+#: doc/data/calibration.json.
+PAPER_CALIBRATED_SCALE = 2.7
 
 
 def _is_cf(value) -> bool:
