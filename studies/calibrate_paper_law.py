@@ -26,12 +26,14 @@
 # result of the paper (thresholds in L, modes, gravity) is a prediction of the calibrated law, not a
 # fit. Under any s the dynamics are those of the Korpas map, read on a rescaled intensity axis.
 #
-# **How.** `run()` runs the Fig. 5 scene (default mesh, time tolerance 1e-3, 1 s) at the scales of
-# `LADDER` and measures in each run the three large shadowing cycles that follow the release from the
-# initial bend (`measure`): 1 / their mean period, their mean amplitude, their mode shape (reported).
-# A run *oscillates in the first mode*, the paper's observation, when it has those three cycles in a
-# row, slower than the beam's first natural frequency in vacuum (water only lowers it). Among
-# those runs, s* is where the frequency is 9.5 Hz, linear between the two scales that bracket it,
+# **How.** `run()` runs the Fig. 5 scene (time tolerance 1e-3, 1 s) at the scales of each run set of
+# `MODES` -- the fine level, on which s* is fitted; the default level, and the default level at
+# tolerance 5e-4, for how s* moves with the resolution -- and measures in each run the three large
+# shadowing cycles that follow the release from the initial bend (`measure`): 1 / their mean period,
+# their mean amplitude, their mode shape (reported). A run *oscillates in the first mode*, the paper's
+# observation, when it has those three cycles in a row, one motion, slower than the beam's first
+# natural frequency in vacuum (water only lowers it). Among those runs, s* is where the frequency is
+# 9.5 Hz, linear between two neighbouring scales that bracket it,
 # rounded to three digits; if no pair brackets it (the family cannot reach 9.5 Hz in a sustained first
 # mode), s* is the run closest to it, and the residual says by how much the family falls short.
 # `ngslce.materials.PAPER_CALIBRATED_SCALE` (the law `kind = "paper-calibrated"`) is set to s* by hand
@@ -40,14 +42,16 @@
 # doc/data/calibration.json: the ladder, s*, the shipped law's frequency and its residual, the slope
 # df/ds of the qualifying runs and the change of s that moves the frequency by 1 %.
 #
-# **Result (default mesh, 1 s; doc/calibration.md has the table).** The first-mode frequency rises
-# with s but saturates near 9 Hz while the first-mode regime shortens: at s = 3.2 only two large
-# cycles at ~9.0 Hz come before a ~90 Hz third-mode flutter at the light axis, and at s = 3.6 the beam
-# goes straight to the flutter. 9.5 Hz in a sustained first mode is beyond this one-parameter family
-# on this mesh; s* is the largest scale that keeps it (doc/calibration.md).
+# **Result (fixed Stokes model, 2026-12-22; doc/calibration.md has the table).** The large cycles come
+# in two kinds and neither passes through 9.5 Hz: slow ~7.9 Hz ones at s = 2.3-2.5 on the default level
+# only (the fine level has none at 2.4), and fast 11.1-11.5 Hz ones from s = 2.7 (fine) / 2.8
+# (default), converged in space; none at 2.6. The fine level's closest, s* = 2.7 (11.12 Hz, +17 %),
+# is shipped.
 #
-# **Cost (measured).** "full": five runs of 1 s on the default mesh (10.6k dofs), 12-35 min each on one
-# core of the shared 2-core machine (the ~90 Hz flutter takes the small steps: 2.8 was the cheapest). "ci": two 0.03 s runs on a coarse mesh (~1 min): exercises the script, no cycles yet.
+# **Cost (measured, two or three runs sharing the 2-core machine, one core each).** "full": default
+# level 1 s runs 4-8 min each (7 scales, plus 2 at tolerance 5e-4: 8-10 min), fine level 21-24 min
+# each (4 scales and the shipped law's own run): ~3 h of one core in all, ~1.5 h on two cores.
+# "ci": two 0.03 s runs on a coarse mesh (~1 min): exercises the script, no cycles yet.
 # Run: `python studies/calibrate_paper_law.py [--ci] [--jobs 2] [-o DIR]`.
 
 # %%
@@ -66,6 +70,7 @@ from ngslce.resolution import RESOLUTION_LEVELS
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
+DOC_FIGURE = Path(__file__).resolve().parents[1] / "doc" / "img" / "calibration.png"
 TARGET_FREQUENCY = 9.5  # Hz: the paper's Fig. 5, L = 6 mm at 18,000 mW/cm^2, first mode
 PAPER_INTENSITY = 1.8e5  # W/m^2 (18,000 mW/cm^2)
 #: temperature scales run. On the fixed Stokes model (since 2026-12-22) the convergence study's Korpas
@@ -80,6 +85,9 @@ class Ladder(NamedTuple):
     mesh: dict
     scales: tuple[float, ...]
     tolerance: float | None = None
+    #: False: a check of a few scales, not a ladder -- no s* of its own (a line between two scales far
+    #: apart would cross the gaps a ladder shows)
+    fitted: bool = True
 
 
 LADDER = (2.2, 2.3, 2.4, 2.5, 2.6, 2.7, 2.8)
@@ -96,7 +104,7 @@ TOLERANCE_CHECK = (2.4, 2.8)
 #: mode -> run set -> Ladder; "fit": the set s* is fitted on (the others: how s* moves with the
 #: resolution and the time tolerance)
 MODES = {"full": {"levels": {"default": Ladder({}, LADDER),
-                             "default, tolerance 5e-4": Ladder({}, TOLERANCE_CHECK, 5e-4),
+                             "default, tolerance 5e-4": Ladder({}, TOLERANCE_CHECK, 5e-4, fitted=False),
                              "fine": Ladder(RESOLUTION_LEVELS["fine"], FINE_LADDER)},
                   "fit": "fine", "end_time": 1.0},
          "ci": {"levels": {"coarse": Ladder({"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3},
@@ -326,9 +334,10 @@ def results(output_dir=".", mode="full") -> dict:
     out = {"target_frequency_hz": TARGET_FREQUENCY, "paper_intensity_w_m2": PAPER_INTENSITY,
            "law": "korpas-fit", "fitted_on": m["fit"], "measured_cycles": MEASURED_CYCLES, "ladder": runs,
            "fits": {}, "fitted_scale": None, "scale": None, "confirmation": None}
-    for level in m["levels"]:
-        fitted = fit(_points(output_dir, mode, level))
-        out["fits"][level] = fitted and dict(fitted, rounded=calibrated_scale(fitted))
+    for level, runs in m["levels"].items():
+        if runs.fitted:
+            fitted = fit(_points(output_dir, mode, level))
+            out["fits"][level] = fitted and dict(fitted, rounded=calibrated_scale(fitted))
     fitted = out["fits"][m["fit"]]
     if fitted is None:
         return out
@@ -406,29 +415,36 @@ def _plain(value):
     return None if isinstance(value, float) and not math.isfinite(value) else str(value)
 
 
-def plot(output_dir=".", mode="full") -> Path:
-    """Frequency of the measured cycles against s, the target and s*."""
+def plot(output_dir=".", mode="full", path=None) -> Path:
+    """Frequency of the measured cycles against s per run set (markers only: the ladder has gaps, runs
+    without large cycles, drawn as crosses on the lower edge), the target and the shipped law's run."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     r = results(output_dir, mode)
-    fig, ax = plt.subplots(figsize=(5, 3.5))
+    fig, ax = plt.subplots(figsize=(5.5, 3.8))
+    markers = iter("osD^v")
+    floor = min([x["frequency_hz"] for x in r["ladder"] if x["frequency_hz"] is not None] + [TARGET_FREQUENCY]) - 0.5
     for level in MODES[mode]["levels"]:
-        pts = [(x["scale"], x["frequency_hz"]) for x in r["ladder"]
-               if x["level"] == level and x["frequency_hz"] is not None]
-        if pts:
-            ax.plot(*zip(*pts), "o-", label=f"Fig. 5 scene, large cycles 2-4, {level} level")
+        runs = [x for x in r["ladder"] if x["level"] == level]
+        mark = next(markers)
+        pts = [(x["scale"], x["frequency_hz"]) for x in runs if x["qualifies"]]
+        line = ax.plot(*zip(*pts), mark, ls="none", label=f"{level} level")[0] if pts else None
+        none = [x["scale"] for x in runs if not x["qualifies"]]
+        if none:
+            ax.plot(none, [floor] * len(none), "x", color=line.get_color() if line else None,
+                    label=f"{level}: no large cycles")
     ax.axhline(TARGET_FREQUENCY, color="k", lw=0.8, ls="--", label="paper: 9.5 Hz")
     conf = r.get("confirmation")
     if conf and conf["frequency_hz"] is not None:
-        ax.plot([conf["scale"]], [conf["frequency_hz"]], "r*", ms=12, label=f"s* = {conf['scale']:g}")
+        ax.plot([conf["scale"]], [conf["frequency_hz"]], "r*", ms=12, label=f"shipped law, s* = {conf['scale']:g}")
     ax.set_xlabel("temperature scale s of the Korpas fit")
-    ax.set_ylabel("frequency (Hz)")
-    ax.legend(fontsize=8)
+    ax.set_ylabel("frequency of large cycles 2-4 (Hz)")
+    ax.legend(fontsize=7)
     fig.tight_layout()
-    out = Path(output_dir) / "calibration.png"
+    out = Path(path) if path is not None else Path(output_dir) / "calibration.png"
     fig.savefig(out, dpi=120)
     plt.close(fig)
     return out
@@ -445,4 +461,4 @@ if __name__ == "__main__":
     print(json.dumps(run(mode, args.output_dir, args.jobs), indent=1, default=_plain))
     if mode == "full":
         print(write_json(args.output_dir, mode))
-    print(plot(args.output_dir, mode))
+    print(plot(args.output_dir, mode, path=DOC_FIGURE if mode == "full" else None))

@@ -22,7 +22,7 @@
 #
 # **The law and the intensity axis.** The paper's lambda_par(T) is unpublished. By default (`--law
 # paper-calibrated`, the scene's) the law is the one calibrated to the paper's own Fig. 5 (the Korpas
-# fit at 2.8 x the temperature rise, capped at the data's 120 C; doc/calibration.md), so the axis is the
+# fit at 2.7 x the temperature rise, capped at the data's 120 C; doc/calibration.md), so the axis is the
 # paper's: 12,000-20,000 mW/cm^2. `--law korpas-fit` maps the measured law instead, whose onset lies at
 # ~2-2.3x the paper's intensity (doc/results_paper.md), over 2.5e5-7e5 W/m^2. `LAW_SCALE` s
 # (`--law-scale`) sets `solid.stretch_law.temperature_scale` (the law at T_ref + s (T - T_ref)). The heat
@@ -79,8 +79,8 @@ LENGTHS = (6e-3, 8e-3, 10e-3, 15e-3)  # m: the paper's Figs. 6 and 8
 LAW = "paper-calibrated"  # solid.stretch_law.kind: the scene's, fitted to the paper's Fig. 5
 LAW_SCALE = 1.0  # solid.stretch_law.temperature_scale s (1: the law as it is)
 # W/m^2, for s = 1, per law and mode. Korpas fit: brackets its onset (~3.5e5-4.2e5 for the 6 mm beam),
-# denser near it. Paper-calibrated (the Korpas fit at 2.8 x the temperature rise, so the same motion at
-# J_o / 2.8): the onset near 1.25e5-1.5e5; the paper's quoted 18,000 and 19,000 mW/cm^2 included
+# denser near it. Paper-calibrated (the Korpas fit at 2.7 x the temperature rise, so the same motion at
+# J_o / 2.7): the onset near 1.25e5-1.5e5; the paper's quoted 18,000 and 19,000 mW/cm^2 included
 KORPAS_INTENSITIES = (2.5e5, 3.0e5, 3.5e5, 4.0e5, 4.5e5, 5.0e5, 6.0e5, 7.0e5)
 INTENSITIES = {"paper-calibrated": {"full": (1.2e5, 1.4e5, 1.6e5, 1.8e5, 1.9e5, 2.0e5),
                                     "quick": (1.4e5, 1.8e5, 2.0e5), "ci": (7e3, 3.5e4)},

@@ -22,7 +22,7 @@
 # default the law calibrated to the paper's Fig. 5 (`--law paper-calibrated`, the scene's;
 # doc/calibration.md), bracket 5e4-2.5e5 W/m^2; `--law korpas-fit` the measured law, which sets in at
 # ~2-2.3x the paper's intensity, bracket 1.5e5-7e5 W/m^2 (the same brackets: the calibrated law at J_o
-# moves as the Korpas fit, capped at 120 C, at 2.8 J_o). `LAW_SCALE` s (`--law-scale`) sets
+# moves as the Korpas fit, capped at 120 C, at 2.7 J_o). `LAW_SCALE` s (`--law-scale`) sets
 # `solid.stretch_law.temperature_scale`; a scene with s at J_o moves exactly as the same law at s = 1 and
 # s J_o (linear heat problem, T_0 = T_env = T_ref; tests/test_materials.py), so a threshold found with s
 # is the unscaled law's divided by s: the default bracket is divided by s and the CSV gives both. The
@@ -78,7 +78,7 @@ LAW_SCALE = 1.0  # solid.stretch_law.temperature_scale s (1: the law as it is)
 # W/m^2, for s = 1: the 6 mm beam rests at 1.8e5 and cycles at 5e5 (doc/results_paper.md); gravity
 # lowers the threshold, so the low end sits below the paper's whole range, the high end well above 5e5
 KORPAS_BRACKET = (1.5e5, 7.0e5)
-#: per law (for s = 1): the calibrated law at J_o moves as the (capped) Korpas fit at 2.8 J_o
+#: per law (for s = 1): the calibrated law at J_o moves as the (capped) Korpas fit at 2.7 J_o
 BRACKETS = {"paper-calibrated": (5.0e4, 2.5e5), "korpas-fit": KORPAS_BRACKET}
 #: the same for the ci mode's 0.02 s runs: static at the low end, moving without a cycle at the high one
 CI_BRACKETS = {"paper-calibrated": (7e3, 3.5e4), "korpas-fit": (2e4, 1e5)}
