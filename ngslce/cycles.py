@@ -300,3 +300,25 @@ def split_regimes(cycles: Cycles, t_begin: float, t_end: float) -> list[Regime]:
 
 __all__ = ["Cycles", "Regime", "find_cycles", "shadow_flags", "split_regimes", "HYSTERESIS", "PERIOD_JUMP",
            "REST_PERIODS", "SHADOW_LEVEL"]
+
+
+def large_cycles_after(cycles: Cycles, release: int, count: int) -> Cycles | None:
+    """The ``count`` large cycles that follow the record's cycle ``release`` (e.g. a beam's first swing
+    from its initial bend, slower and larger than the cycles after it), or None unless there are that
+    many, one after the other, of one motion.
+
+    Large: at least half the largest swing after ``release`` (the light-axis flutter's swings are a
+    fifth of the shadowing cycles'). In a row, with periods within PERIOD_JUMP of each other: a small
+    cycle between two large ones, or a fast one among them (two cycles of ~90 ms, then one of 34 ms at
+    half their swing: a Fig. 5 scene on the default level), is another motion, not steady cycling.
+    """
+    after = np.arange(release + 1, len(cycles))
+    if after.size < count:
+        return None
+    large = after[cycles.amplitude[after] >= 0.5 * cycles.amplitude[after].max()][:count]
+    if large.size < count or np.any(np.diff(large) != 1):
+        return None
+    period = cycles.period[large]
+    if period.max() > PERIOD_JUMP * period.min():
+        return None
+    return cycles.select(large)

@@ -65,7 +65,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import NamedTuple
 
-from ngslce.cycles import PERIOD_JUMP, Regime
+from ngslce.cycles import Regime, large_cycles_after
 from ngslce.resolution import RESOLUTION_LEVELS
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
@@ -200,7 +200,7 @@ def measure(path: Path) -> dict:
     if first is None:
         return out
     out.update(cycles=int(first.cycles), shadowed=int(first.shadowed), regime=first.describe())
-    measured = _measured_cycles(judged.record_cycles, first.first)
+    measured = large_cycles_after(judged.record_cycles, first.first, MEASURED_CYCLES)
     if measured is None:
         return out
     period = measured.period
@@ -211,30 +211,6 @@ def measure(path: Path) -> dict:
                measured=span.describe(), cycle_periods_ms=[round(1e3 * float(x), 2) for x in period],
                qualifies=bool(span.frequency < _dry_first_mode(res)))
     return out
-
-
-def _measured_cycles(cycles, release: int):
-    """The MEASURED_CYCLES large cycles that follow the release (the record's cycle ``release``, the
-    beam's first swing from its initial bend): None unless there are that many, one after the other.
-
-    Large: at least half the largest swing after the release (the light-axis flutter's are a fifth of
-    the shadowing cycles'). In a row, with periods within the verdict's PERIOD_JUMP of each other: a
-    small cycle between two large ones, or a fast one among them (at s = 2.7 on the default level two
-    cycles of ~90 ms, then one of 34 ms at half their swing), is another motion, not the paper's
-    steady cycling.
-    """
-    import numpy as np
-
-    after = np.arange(release + 1, len(cycles))
-    if after.size < MEASURED_CYCLES:
-        return None
-    large = after[cycles.amplitude[after] >= 0.5 * cycles.amplitude[after].max()][:MEASURED_CYCLES]
-    if large.size < MEASURED_CYCLES or np.any(np.diff(large) != 1):
-        return None
-    period = cycles.period[large]
-    if period.max() > PERIOD_JUMP * period.min():  # one motion's cycles, as the verdict splits them
-        return None
-    return cycles.select(large)
 
 
 def _dry_first_mode(res: dict) -> float:

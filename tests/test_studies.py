@@ -1,6 +1,5 @@
 """The study scripts run in quick mode, and what they plot is checked against the inputs."""
 
-import dataclasses
 import importlib.util
 from pathlib import Path
 
@@ -216,29 +215,6 @@ def test_calibration_study_ci_mode_and_its_fit(tmp_path):
     # none at 2.6, 11.2 Hz at 2.8): the closest oscillating run, without a slope
     gap = cal.fit([(2.4, 7.9), (2.6, None), (2.8, 11.2)])
     assert not gap["reached"] and gap["scale"] == 2.4 and gap["slope_hz_per_unit_scale"] is None
-
-
-def test_calibration_measures_the_large_cycles_after_the_release():
-    """The cycles measured: the three large ones after the release (the first cycle), in a row; a
-    small cycle among them (another motion) or too few leave nothing to measure."""
-    from ngslce.cycles import Cycles
-
-    cal = load("calibrate_paper_law")
-
-    def cycles(amplitudes):
-        n = len(amplitudes)
-        start = 0.1 * np.arange(n)
-        return Cycles(start, start + 0.1, start + 0.05, np.array(amplitudes, float), np.ones(n, bool),
-                      np.empty(0), np.empty(0), np.zeros(n))
-
-    measured = cal._measured_cycles(cycles([2.8, 1.4, 1.3, 1.2, 1.1, 0.3]), release=0)
-    assert list(measured.amplitude) == [1.4, 1.3, 1.2]  # not the release's 2.8
-    assert cal._measured_cycles(cycles([2.8, 1.4, 0.3, 1.2, 1.1]), release=0) is None  # not in a row
-    assert cal._measured_cycles(cycles([2.8, 1.4, 1.3]), release=0) is None  # two after the release
-    fast = cycles([2.8, 1.4, 1.3, 0.8])
-    fast = dataclasses.replace(fast, end=fast.start + np.array([0.1, 0.09, 0.09, 0.034]))
-    assert cal._measured_cycles(fast, release=0) is None  # a 34 ms cycle among ~90 ms ones
-    assert list(cal._measured_cycles(cycles([0.1, 2.8, 1.4, 1.3, 1.2]), release=1).amplitude) == [1.4, 1.3, 1.2]
 
 
 def test_remesh_transfer_study_ci_mode():

@@ -297,3 +297,26 @@ def test_a_constrained_fit_is_never_better_than_the_free_one():
     j = judge(LIMIT_CYCLE_TIMES, LIMIT_CYCLE_AMPLITUDES, LIMIT_CYCLE_REST)
     assert j.against_rest >= 0 and j.against_sustained >= 0
     assert j.word == "oscillating"
+
+
+def test_large_cycles_after_the_release():
+    """The large cycles after a release (the first cycle), in a row and of one motion; a small cycle
+    among them, a fast one (34 ms among ~90 ms) or too few leave none."""
+    import dataclasses
+
+    from ngslce.cycles import Cycles, large_cycles_after
+
+    def cycles(amplitudes):
+        n = len(amplitudes)
+        start = 0.1 * np.arange(n)
+        return Cycles(start, start + 0.1, start + 0.05, np.array(amplitudes, float), np.ones(n, bool),
+                      np.empty(0), np.empty(0), np.zeros(n))
+
+    measured = large_cycles_after(cycles([2.8, 1.4, 1.3, 1.2, 1.1, 0.3]), 0, 3)
+    assert list(measured.amplitude) == [1.4, 1.3, 1.2]  # not the release's 2.8
+    assert large_cycles_after(cycles([2.8, 1.4, 0.3, 1.2, 1.1]), 0, 3) is None  # not in a row
+    assert large_cycles_after(cycles([2.8, 1.4, 1.3]), 0, 3) is None  # two after the release
+    fast = cycles([2.8, 1.4, 1.3, 0.8])
+    fast = dataclasses.replace(fast, end=fast.start + np.array([0.1, 0.09, 0.09, 0.034]))
+    assert large_cycles_after(fast, 0, 3) is None
+    assert list(large_cycles_after(cycles([0.1, 2.8, 1.4, 1.3, 1.2]), 1, 3).amplitude) == [1.4, 1.3, 1.2]
