@@ -58,7 +58,8 @@
 # strongly driven, the fine level at 5e-4 run on to 3 s 7716 s (its intermittent late motion takes
 # small steps), at 1e-3 3114 s to 2.09 s; the default level at 2e-3 1119 s and the quick level at 5e-4
 # 1353 s to 3 s (two runs sharing the machine). Some 10 h of runs in all, made over several sessions
-# (see write_json); the extra-fine check (~1-2 h per case) is not made yet. "ci": ~1 min.
+# (see write_json); the extra-fine check near the onset 2733 s (2 s at 1e-3), the strongly driven
+# one not made. "ci": ~1 min.
 # Run: `python studies/convergence_self_oscillation.py [--ci] [--jobs 2] [-o DIR]`.
 
 # %%
