@@ -16,9 +16,9 @@ tolerance 5e-4):
   (doc/accuracy_cost.md).
 - ``fine`` (36 x 4, fluid P3, 0.2 mm at the beam; 26.3k dofs): the reference of the near-onset
   comparison, whose limit cycle the extra-fine level confirms to 0.003 % in frequency and 0.3 % in
-  amplitude (at tolerance 1e-3); its large cycles are within 0.12 % of the extra-fine level's in frequency and 0.4 % in
-  amplitude, at 3.7x the default level's wall time. (The default level with 4 elements across and P3
-  water alone, 22.3k dofs, is as close, 0.08 %, at 2.9x.)
+  amplitude (at tolerance 1e-3); its large cycles are within 0.12 % of the extra-fine level's in
+  frequency and 0.4 % in amplitude, at 3.7x the default level's wall time. (The default level with 4
+  elements across and P3 water alone, 22.3k dofs, is as close, 0.08 %, at 2.9x.)
 - ``extra-fine`` (48 x 5, fluid P3, 0.1 mm at the beam; 37.3k dofs): resolves the 60 um viscous layer
   of an ~88 Hz motion; the reference of the large cycles' comparison.
 
