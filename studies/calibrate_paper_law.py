@@ -276,7 +276,7 @@ def run(mode="full", output_dir=".", jobs: int = 1) -> dict:
     else:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             list(pool.map(_run_one, work))
-    fitted = fit(_points(output_dir, mode, m["fit"]))
+    fitted = fit(_points(_measured(output_dir, mode), m["fit"]))
     if fitted is not None:
         if calibrated_scale(fitted) == PAPER_CALIBRATED_SCALE:
             _run_one((None, m["fit"], mode, str(output_dir)))
@@ -287,32 +287,32 @@ def run(mode="full", output_dir=".", jobs: int = 1) -> dict:
     return results(output_dir, mode)
 
 
-def _points(output_dir, mode: str, level: str) -> list[tuple[float, float | None]]:
-    """(scale, frequency) of the level's completed runs; frequency None where a run does not oscillate
+def _measured(output_dir, mode: str) -> list[dict]:
+    """:func:`measure` of every run of the mode's run sets whose results file exists, with its set
+    (``level``) and ``scale``: each file read once."""
+    return [{"level": level, "scale": s, **measure(results_path(output_dir, level, s))}
+            for level, runs in MODES[mode]["levels"].items() for s in runs.scales
+            if results_path(output_dir, level, s).exists()]
+
+
+def _points(records: list[dict], level: str) -> list[tuple[float, float | None]]:
+    """(scale, frequency) of the set's completed runs; frequency None where a run does not oscillate
     in the first mode."""
-    pts = []
-    for s in MODES[mode]["levels"][level].scales:
-        path = results_path(output_dir, level, s)
-        if path.exists():
-            m = measure(path)
-            if m["status"] == "completed":
-                pts.append((s, m["frequency_hz"] if m["qualifies"] else None))
-    return pts
+    return [(x["scale"], x["frequency_hz"] if x["qualifies"] else None) for x in records
+            if x["level"] == level and x["status"] == "completed"]
 
 
 def results(output_dir=".", mode="full") -> dict:
     """Everything calibration.json holds, from the results files alone: every level's ladder and fit,
     s* from the fitting level's, and the shipped law's own run."""
     m = MODES[mode]
-    runs = [{"level": level, "scale": s, **measure(results_path(output_dir, level, s))}
-            for level, runs in m["levels"].items() for s in runs.scales
-            if results_path(output_dir, level, s).exists()]
+    runs = _measured(output_dir, mode)
     out = {"target_frequency_hz": TARGET_FREQUENCY, "paper_intensity_w_m2": PAPER_INTENSITY,
            "law": "korpas-fit", "fitted_on": m["fit"], "measured_cycles": MEASURED_CYCLES, "ladder": runs,
            "fits": {}, "fitted_scale": None, "scale": None, "confirmation": None}
-    for level, runs in m["levels"].items():
-        if runs.fitted:
-            fitted = fit(_points(output_dir, mode, level))
+    for level, ladder in m["levels"].items():
+        if ladder.fitted:
+            fitted = fit(_points(runs, level))
             out["fits"][level] = fitted and dict(fitted, rounded=calibrated_scale(fitted))
     fitted = out["fits"][m["fit"]]
     if fitted is None:
