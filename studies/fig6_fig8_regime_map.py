@@ -40,7 +40,7 @@
 #
 # | mode | lengths | intensities (s = 1): paper-calibrated / Korpas fit | mesh | end time |
 # |---|---|---|---|---|
-# | full | 6, 8, 10, 15 mm | 1.2e5-2e5 (6) / 2.5e5-7e5 W/m^2 (8) | `FULL_MESH` (to be set, doc/convergence.md) | `FULL_END_TIME` (to be set), until decided |
+# | full | 6, 8, 10, 15 mm | 1.2e5-2e5 (6) / 2.5e5-7e5 W/m^2 (8) | default level (10.6k dofs at 6 mm) | 1 s |
 # | quick | 6, 8, 10, 15 mm | 1.4e5, 1.8e5, 2e5 / 2.5e5, 4e5, 6e5 W/m^2 | 12 along, fluid 4 mm (7.2k dofs at 6 mm) | 2 s |
 # | ci | 6, 8 mm | 7e3, 3.5e4 / 2e4, 1e5 W/m^2 | 8 along, order 2, fluid 6 mm | 0.02 s |
 #
@@ -85,15 +85,18 @@ KORPAS_INTENSITIES = (2.5e5, 3.0e5, 3.5e5, 4.0e5, 4.5e5, 5.0e5, 6.0e5, 7.0e5)
 INTENSITIES = {"paper-calibrated": {"full": (1.2e5, 1.4e5, 1.6e5, 1.8e5, 1.9e5, 2.0e5),
                                     "quick": (1.4e5, 1.8e5, 2.0e5), "ci": (7e3, 3.5e4)},
                "korpas-fit": {"full": KORPAS_INTENSITIES, "quick": (2.5e5, 4.0e5, 6.0e5), "ci": (2e4, 1e5)}}
-# FULL_MESH, FULL_END_TIME: provisional, to be set from doc/convergence.md (the level and length of run
-# at which the verdict, frequency and mode of the Fig. 5 family have converged); {} is the default level
+# The default level ({}): near the onset its limit cycle is the fine level's within 0.09 % in frequency
+# (doc/convergence.md) and its onset of the large cycles at 6 mm lies within ~4 % in J_o of the fine
+# level's (doc/calibration.md: s 2.7-2.8 against 2.6-2.7), at a quarter of the fine level's cost. 1 s:
+# the release and three large cycles after it (the calibration's measure) fit in it; longer runs of the
+# strongly driven states stay "undecided" (doc/convergence.md), so running on would buy no verdicts
 FULL_MESH: dict = {}
-FULL_END_TIME = 2.0  # s
-FULL_MAX_END_TIME = 6.0  # s: undecided runs go on to at most this (3x: the cost of a near-onset case)
+FULL_END_TIME = 1.0  # s
+FULL_UNTIL_DECIDED = False
 SNAPSHOT_INTERVAL = 2e-3  # s: >= 8 snapshots per period up to ~60 Hz, for the mode of a fast motion
 MODES = {
     "full": {"lengths": LENGTHS, "mesh": FULL_MESH,
-             "end_time": FULL_END_TIME, "until_decided": True, "max_end_time": FULL_MAX_END_TIME},
+             "end_time": FULL_END_TIME, "until_decided": FULL_UNTIL_DECIDED, "max_end_time": 3 * FULL_END_TIME},
     "quick": {"lengths": LENGTHS,
               "mesh": {"beam_elements_along": 12, "fluid_h_max": 4e-3}, "end_time": 2.0},
     # one case that stays at rest (Korpas 2e4) and one that moves but has not cycled (1e5) in 0.02 s;

@@ -153,4 +153,5 @@ def test_the_quick_and_full_searches_are_valid_sweeps(tmp_path):
     grid = regime.sweep_settings("full")["grid"]["light.peak_intensity"]
     assert 1.8e5 in grid and 1.9e5 in grid
     full = load_sweep(regime.write_sweep("full", tmp_path / "f"))[1][0].scene
-    assert full.analysis.until_decided and full.analysis.end_time == regime.FULL_END_TIME
+    assert full.analysis.until_decided == regime.FULL_UNTIL_DECIDED
+    assert full.analysis.end_time == regime.FULL_END_TIME and full.mesh.beam_elements_along == 24
