@@ -40,7 +40,7 @@
 #
 # | mode | lengths | intensities (s = 1): paper-calibrated / Korpas fit | mesh | end time |
 # |---|---|---|---|---|
-# | full | 6, 8, 10, 15 mm | 1.2e5-2e5 (6) / 2.5e5-7e5 W/m^2 (8) | default level (10.6k dofs at 6 mm) | 2 s |
+# | full | 6, 8, 10, 15 mm | 1.2e5-2e5 (6) and 6e4-1e5 (3, `onset/`) / 2.5e5-7e5 W/m^2 (8) | default level (10.6k dofs at 6 mm) | 2 s |
 # | quick | 6, 8, 10, 15 mm | 1.4e5, 1.8e5, 2e5 / 2.5e5, 4e5, 6e5 W/m^2 | 12 along, fluid 4 mm (7.2k dofs at 6 mm) | 2 s |
 # | ci | 6, 8 mm | 7e3, 3.5e4 / 2e4, 1e5 W/m^2 | 8 along, order 2, fluid 6 mm | 0.02 s |
 #
@@ -65,6 +65,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import os
 import sys
 from pathlib import Path
 
@@ -82,6 +83,12 @@ LAW_SCALE = 1.0  # solid.stretch_law.temperature_scale s (1: the law as it is)
 # denser near it. Paper-calibrated (the Korpas fit at 2.7 x the temperature rise, so the same motion at
 # J_o / 2.7): the onset near 1.25e5-1.5e5; the paper's quoted 18,000 and 19,000 mW/cm^2 included
 KORPAS_INTENSITIES = (2.5e5, 3.0e5, 3.5e5, 4.0e5, 4.5e5, 5.0e5, 6.0e5, 7.0e5)
+# W/m^2, s = 1: full mode's cells below the paper's grid, in a sweep of their own (ONSET_FOLDER), so
+# that the map brackets the onset: the 6 mm beam already self-oscillates at 1.2e5 on the default level
+# (a second-mode limit cycle at the shadow's edge, 29.8 Hz). A sweep of its own, because the case
+# names number the cases of a grid: cells added to the paper's grid would rename its finished cases
+ONSET_INTENSITIES = {"paper-calibrated": (6e4, 8e4, 1e5), "korpas-fit": ()}
+ONSET_FOLDER = "onset"
 INTENSITIES = {"paper-calibrated": {"full": (1.2e5, 1.4e5, 1.6e5, 1.8e5, 1.9e5, 2.0e5),
                                     "quick": (1.4e5, 1.8e5, 2.0e5), "ci": (7e3, 3.5e4)},
                "korpas-fit": {"full": KORPAS_INTENSITIES, "quick": (2.5e5, 4.0e5, 6.0e5), "ci": (2e4, 1e5)}}
@@ -171,16 +178,40 @@ def run(mode: str = "quick", output_dir=".", workers: int | None = None, schedul
     """
     from ngslce.sweep import prepare, run_case, run_sweep, write_summary
 
-    path = write_sweep(mode, output_dir, **options)
     if workers is None and scheduler is None and mode == "ci":
         workers = 0  # seconds per case: a cluster's start would cost more than it saves
-    if workers == 0:
-        settings, cases, jobs = prepare(path, output_dir)
-        rows = [run_case(scene, results) for scene, results in jobs]
-        write_summary(output_dir, settings, cases, rows)
-    else:
-        run_sweep(path, output_dir, scheduler=scheduler, workers=workers, progress=True)
-    return path
+    sweeps = write_sweeps(mode, output_dir, **options)
+    for path in sweeps:
+        if workers == 0:
+            settings, cases, jobs = prepare(path, path.parent)
+            rows = [run_case(scene, results) for scene, results in jobs]
+            write_summary(path.parent, settings, cases, rows)
+        else:
+            run_sweep(path, path.parent, scheduler=scheduler, workers=workers, progress=True)
+    return sweeps[0]
+
+
+def write_sweeps(mode: str = "quick", output_dir=".", **options) -> list[Path]:
+    """The mode's sweep files: its grid's in ``output_dir`` and, in full mode with the default
+    intensities, the onset cells' (ONSET_INTENSITIES) in ``output_dir/ONSET_FOLDER``."""
+    paths = [write_sweep(mode, output_dir, **options)]
+    onset = ONSET_INTENSITIES.get(options.get("law", LAW), ())
+    if mode == "full" and not options.get("intensities") and onset:
+        scale = options.get("law_scale", LAW_SCALE)
+        paths.append(write_sweep(mode, Path(output_dir) / ONSET_FOLDER,
+                                 **{**options, "intensities": [j / scale for j in onset]}))
+    return paths
+
+
+def tables(sweeps: list[Path], output_dir) -> list[dict]:
+    """The rows of every sweep's table, their ``results`` relative to ``output_dir`` (the plots'
+    folder)."""
+    rows = []
+    for path in sweeps:
+        for row in table(path):
+            row["results"] = os.path.relpath(path.parent / row["results"], output_dir)
+            rows.append(row)
+    return rows
 
 
 # %%
@@ -265,14 +296,13 @@ def main(argv=None) -> int:
     try:
         if not args.law_scale > 0:
             raise SweepError(f"--law-scale: must be > 0, got {args.law_scale!r}")
-        if args.plot_only:
-            sweep = write_sweep(mode, args.output_dir, **options)
-        else:
-            sweep = run(mode, args.output_dir, workers=args.workers, scheduler=args.scheduler, **options)
+        if not args.plot_only:
+            run(mode, args.output_dir, workers=args.workers, scheduler=args.scheduler, **options)
+        sweeps = write_sweeps(mode, args.output_dir, **options)
     except (SweepError, OSError) as err:  # a bad option or folder: one line, no traceback
         print(f"fig6_fig8_regime_map: {err}", file=sys.stderr)
         return 2
-    rows = table(sweep, args.output_dir)
+    rows = tables(sweeps, args.output_dir)
     folder = DOC_DATA if mode == "full" else Path(args.output_dir)
     print(write_csv(rows, folder / "fig8_regime_map.csv"))
     print(write_csv(regime_map_rows(rows), folder / "regime_map.csv"))

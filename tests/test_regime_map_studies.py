@@ -155,3 +155,10 @@ def test_the_quick_and_full_searches_are_valid_sweeps(tmp_path):
     full = load_sweep(regime.write_sweep("full", tmp_path / "f"))[1][0].scene
     assert full.analysis.until_decided == regime.FULL_UNTIL_DECIDED
     assert full.analysis.end_time == regime.FULL_END_TIME and full.mesh.beam_elements_along == 24
+    # full mode brackets the onset with cells below the paper's grid, in a sweep of their own (the grid's
+    # case names stay); a grid the user names (--intensities) or another mode has no such cells
+    grid_file, onset_file = regime.write_sweeps("full", tmp_path / "o")
+    onset = {c.values["light.peak_intensity"] for c in load_sweep(onset_file)[1]}
+    assert onset_file.parent == tmp_path / "o" / regime.ONSET_FOLDER and max(onset) < min(grid)
+    assert len(regime.write_sweeps("full", tmp_path / "u", intensities=[1e5])) == 1
+    assert len(regime.write_sweeps("quick", tmp_path / "q")) == 1
