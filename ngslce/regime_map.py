@@ -23,15 +23,55 @@ REGIME_MAP_COLUMNS = {"law": "law", "length_m": "beam_length_m", "intensity_w_m2
 
 def regime_map_rows(rows: list[dict], gravity: bool = False) -> list[dict]:
     """The table in the columns of doc/data/regime_map.csv (a run that did not complete: its status as
-    the verdict, no numbers)."""
+    the verdict, no numbers); the gravity flag is a row's own ``gravity`` where it has one."""
     out = []
     for r in rows:
         done = r["status"] == "completed"
-        out.append({k: (gravity if src is None else
+        out.append({k: (r.get("gravity", gravity) if src is None else
                         r.get(src, "") if done or k in ("law", "length_m", "intensity_w_m2") else "")
                     for k, src in REGIME_MAP_COLUMNS.items()})
         if not done:
             out[-1]["verdict"] = r["status"]
+    return out
+
+
+#: the columns of doc/data/thresholds.csv
+THRESHOLD_COLUMNS = ("law", "length_m", "gravity", "threshold_w_m2", "bracket_low", "bracket_high")
+
+
+def grid_brackets(rows: list[dict]) -> list[dict]:
+    """The onset per (law, length, gravity) as the map's grid brackets it, in the columns of
+    doc/data/thresholds.csv plus ``method`` ("grid") and ``between`` (the verdicts inside the bracket).
+
+    ``rows`` are in the short form (:func:`regime_map_rows`, or read back from its CSV as strings).
+    bracket_high is the lowest intensity that self-oscillates ("oscillating" or "complex",
+    :data:`ngslce.threshold.ABOVE`), bracket_low the highest static one below it; the threshold is their
+    midpoint. Cells between them that are neither (undecided, failed) stay inside the bracket and are
+    named in ``between``; static cells above it (the onset is not monotone there) in ``static_above``.
+    Without a static cell below, or without a self-oscillating one, the missing
+    end and the threshold are empty: the onset lies outside the grid.
+    """
+    from .threshold import ABOVE, BELOW
+
+    groups: dict[tuple, list[tuple[float, str]]] = {}
+    for r in rows:
+        key = (r["law"], float(r["length_m"]), str(r["gravity"]) == "True")
+        groups.setdefault(key, []).append((float(r["intensity_w_m2"]), str(r["verdict"])))
+    out = []
+    for (law, length, gravity), cells in sorted(groups.items()):
+        cells.sort()
+        above = [j for j, word in cells if word in ABOVE]
+        high = above[0] if above else None
+        below = [j for j, word in cells if word in BELOW and (high is None or j < high)]
+        low = below[-1] if below else None
+        inside = [f"{j:g}: {word}" for j, word in cells
+                  if (low is None or j > low) and (high is None or j < high) and word not in BELOW]
+        later = [f"{j:g}" for j, word in cells if high is not None and j > high and word in BELOW]
+        both = low is not None and high is not None
+        out.append({"law": law, "length_m": length, "gravity": gravity,
+                    "threshold_w_m2": 0.5 * (low + high) if both else "",
+                    "bracket_low": "" if low is None else low, "bracket_high": "" if high is None else high,
+                    "method": "grid", "between": "; ".join(inside), "static_above": "; ".join(later)})
     return out
 
 
@@ -208,4 +248,5 @@ def plot_fig8(rows, output_dir=".") -> Path:
     return path
 
 
-__all__ = ["REGIME_MAP_COLUMNS", "cell", "plot_fig6", "plot_fig8", "regime_map_rows"]
+__all__ = ["REGIME_MAP_COLUMNS", "THRESHOLD_COLUMNS", "cell", "grid_brackets", "plot_fig6", "plot_fig8",
+           "regime_map_rows"]

@@ -71,7 +71,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ngslce.regime_map import cell, plot_fig6, plot_fig8, regime_map_rows  # noqa: F401 - cell: the study's API
+from ngslce.regime_map import cell, grid_brackets, plot_fig6, plot_fig8, regime_map_rows  # noqa: F401 - cell: API
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
@@ -119,7 +119,7 @@ LAW_NAMES = {"korpas-fit": "Korpas fit", "paper-calibrated": "paper-calibrated",
 
 # %%
 def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, intensities=None, lengths=None,
-                   law: str = LAW) -> dict:
+                   law: str = LAW, gravity: bool = False) -> dict:
     """The sweep file of a mode as a dict: the base scene, the [grid] and the [set] fields.
 
     Parameters
@@ -133,6 +133,8 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, intensitie
         Beam lengths (m); default the mode's.
     law : {"paper-calibrated", "korpas-fit"}
         ``solid.stretch_law.kind``.
+    gravity : bool
+        Weight and buoyancy on (the scene's ``[gravity]`` table, along -y; Fig. 9's question).
     """
     m = MODES[mode]
     fixed = {f"mesh.{k}": v for k, v in m["mesh"].items()}
@@ -142,12 +144,14 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, intensitie
                   "output.fields_every": 0, **m.get("extra", {})})  # the plots need outlines only
     if m.get("until_decided"):
         fixed.update({"analysis.until_decided": True, "analysis.max_end_time": m["max_end_time"]})
+    if gravity:
+        fixed["gravity.enabled"] = True
     if law not in INTENSITIES:
         from ngslce.sweepspec import SweepError
 
         raise SweepError(f"--law: must be one of {', '.join(INTENSITIES)}, got {law!r}")
     js = [float(j) for j in intensities] if intensities else [j / law_scale for j in INTENSITIES[law][mode]]
-    return {"base": str(SCENE), "name": f"fig6_{mode}",
+    return {"base": str(SCENE), "name": f"fig6_{mode}{'_gravity' if gravity else ''}",
             "description": f"paper Figs. 6 and 8a ({mode}): lengths x peak intensities, law {law}, "
                            f"scale {law_scale:g}",
             "grid": {"geometry.beam_length": [float(v) for v in (lengths or m["lengths"])],
@@ -237,6 +241,7 @@ def table(sweep_path, output_dir=None) -> list[dict]:
         row = {"beam_length_m": case.values["geometry.beam_length"],
                "peak_intensity_w_m2": case.values["light.peak_intensity"],
                "law": LAW_NAMES.get(law.kind, law.kind), "temperature_scale": law.temperature_scale,
+               "gravity": case.scene.gravity is not None,
                # the same motion with the unscaled law (tests/test_materials.py)
                "plain_law_intensity_w_m2": law.temperature_scale * case.values["light.peak_intensity"],
                "status": "not run", "verdict": ""}
@@ -262,6 +267,17 @@ def _has_series(path: Path) -> bool:
         return "timeseries/time" in f and len(f["timeseries/time"]) > 1
 
 
+def merged_rows(path, rows: list[dict]) -> list[dict]:
+    """``rows`` (short form) and the rows of the CSV at ``path`` of another law or gravity flag: the maps
+    with and without gravity, or of both laws, share doc/data/regime_map.csv."""
+    kept = []
+    if Path(path).exists():
+        ours = {(r["law"], str(r["gravity"])) for r in rows}
+        with open(path, newline="") as f:
+            kept = [r for r in csv.DictReader(f) if (r["law"], r["gravity"]) not in ours]
+    return kept + rows
+
+
 def write_csv(rows: list[dict], path) -> Path:
     """The table as CSV (every column of every row; empty where a row has no value)."""
     keys = list(dict.fromkeys(k for r in rows for k in r))
@@ -283,6 +299,7 @@ def main(argv=None) -> int:
     parser.add_argument("--law-scale", type=float, default=LAW_SCALE, help="stretch law temperature_scale s")
     parser.add_argument("--intensities", type=float, nargs="+", help="peak intensities J_o (W/m^2)")
     parser.add_argument("--lengths", type=float, nargs="+", help="beam lengths (m)")
+    parser.add_argument("--gravity", action="store_true", help="weight and buoyancy on (Fig. 9's question)")
     parser.add_argument("--workers", type=int, help="worker processes (0: in this process)")
     parser.add_argument("--scheduler", help="address of a running dask scheduler")
     parser.add_argument("--plot-only", action="store_true", help="no runs: table and plots of existing files")
@@ -292,7 +309,7 @@ def main(argv=None) -> int:
     from ngslce.sweepspec import SweepError
 
     options = {"law_scale": args.law_scale, "intensities": args.intensities, "lengths": args.lengths,
-               "law": args.law}
+               "law": args.law, "gravity": args.gravity}
     try:
         if not args.law_scale > 0:
             raise SweepError(f"--law-scale: must be > 0, got {args.law_scale!r}")
@@ -304,8 +321,10 @@ def main(argv=None) -> int:
         return 2
     rows = tables(sweeps, args.output_dir)
     folder = DOC_DATA if mode == "full" else Path(args.output_dir)
-    print(write_csv(rows, folder / "fig8_regime_map.csv"))
-    print(write_csv(regime_map_rows(rows), folder / "regime_map.csv"))
+    print(write_csv(rows, folder / f"fig8_regime_map{'_gravity' if args.gravity else ''}.csv"))
+    short = merged_rows(folder / "regime_map.csv", regime_map_rows(rows))
+    print(write_csv(short, folder / "regime_map.csv"))
+    print(write_csv(grid_brackets(short), folder / "thresholds.csv"))
     for png in [*plot_fig6(rows, args.output_dir), plot_fig8(rows, args.output_dir)]:
         print(png)
     return 0
