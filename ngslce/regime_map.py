@@ -75,6 +75,41 @@ def grid_brackets(rows: list[dict]) -> list[dict]:
     return out
 
 
+def markdown_tables(rows: list[dict]) -> str:
+    """The map in the short form (:func:`regime_map_rows`, or read back from its CSV) as Markdown: per
+    law and gravity flag a table of lengths (rows) by intensities (columns), each cell the verdict and,
+    for a self-oscillating run, its frequency, cantilever mode and tip amplitude."""
+    def number(v):
+        try:
+            return float(v)
+        except (TypeError, ValueError):
+            return math.nan
+
+    def text(r):
+        word, f, mode, amp = str(r["verdict"]), number(r["frequency_hz"]), number(r["mode"]), number(r["amplitude_mm"])
+        if word in ("oscillating", "complex") and np.isfinite(f):
+            m = f", mode {int(mode)}" if np.isfinite(mode) else ""
+            return f"{word} {f:.3g} Hz{m}, {amp:.2g} mm"
+        return word
+
+    groups: dict[tuple, dict] = {}
+    for r in rows:
+        key = (r["law"], str(r["gravity"]) == "True")
+        groups.setdefault(key, {})[(float(r["length_m"]), float(r["intensity_w_m2"]))] = r
+    parts = []
+    for (law, gravity), cells in sorted(groups.items()):
+        lengths = sorted({k[0] for k in cells})
+        intensities = sorted({k[1] for k in cells})
+        head = "| L (mm) | " + " | ".join(f"{j / 10:,.0f} mW/cm^2" for j in intensities) + " |"
+        lines = [f"**{law}, gravity {'on' if gravity else 'off'}**", "", head,
+                 "|---|" + "---|" * len(intensities)]
+        for length in lengths:
+            row = [text(cells[(length, j)]) if (length, j) in cells else "not run" for j in intensities]
+            lines.append(f"| {length * 1e3:g} | " + " | ".join(row) + " |")
+        parts.append("\n".join(lines))
+    return "\n\n".join(parts) + "\n"
+
+
 def cell(row: dict) -> tuple[str, str]:
     """What the regime map shows for a case: (kind, text); kind is the verdict or "failed", "not run"."""
     if row["status"] == "not run":
@@ -248,5 +283,5 @@ def plot_fig8(rows, output_dir=".") -> Path:
     return path
 
 
-__all__ = ["REGIME_MAP_COLUMNS", "THRESHOLD_COLUMNS", "cell", "grid_brackets", "plot_fig6", "plot_fig8",
+__all__ = ["REGIME_MAP_COLUMNS", "THRESHOLD_COLUMNS", "cell", "grid_brackets", "markdown_tables", "plot_fig6", "plot_fig8",
            "regime_map_rows"]

@@ -71,7 +71,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ngslce.regime_map import cell, grid_brackets, plot_fig6, plot_fig8, regime_map_rows  # noqa: F401 - cell: API
+from ngslce.regime_map import (cell, grid_brackets, markdown_tables, plot_fig6, plot_fig8,  # noqa: F401 - cell: API
+                               regime_map_rows)
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
@@ -325,6 +326,7 @@ def main(argv=None) -> int:
     short = merged_rows(folder / "regime_map.csv", regime_map_rows(rows))
     print(write_csv(short, folder / "regime_map.csv"))
     print(write_csv(grid_brackets(short), folder / "thresholds.csv"))
+    (folder / "regime_map_table.md").write_text(markdown_tables(short))  # doc/results_paper.md includes it
     for png in [*plot_fig6(rows, args.output_dir), plot_fig8(rows, args.output_dir)]:
         print(png)
     return 0

@@ -38,7 +38,7 @@
 #
 # | mode | lengths | bracket (s = 1) | rel. width | mesh | end time |
 # |---|---|---|---|---|---|
-# | full | 6, 8, 10, 15 mm | 5e4-2.5e5 / Korpas 1.5e5-7e5 W/m^2 | 3 % | `FULL_MESH` (to be set, doc/convergence.md) | `FULL_END_TIME` (to be set), until decided |
+# | full | 6, 8, 10, 15 mm | 5e4-2.5e5 / Korpas 1.5e5-7e5 W/m^2 | 3 % | default level | 2 s, until decided (at most 4 s) |
 # | quick | 6, 8, 10, 15 mm | 5e4-2.5e5 / Korpas 1.5e5-7e5 W/m^2 | 10 % | 12 along, fluid 4 mm | 2 s |
 # | ci | 6, 8 mm | 7e3-3.5e4 / Korpas 2e4-1e5 W/m^2 | 10 % | 8 along, order 2, fluid 6 mm | 0.02 s |
 #
@@ -82,11 +82,11 @@ KORPAS_BRACKET = (1.5e5, 7.0e5)
 BRACKETS = {"paper-calibrated": (5.0e4, 2.5e5), "korpas-fit": KORPAS_BRACKET}
 #: the same for the ci mode's 0.02 s runs: static at the low end, moving without a cycle at the high one
 CI_BRACKETS = {"paper-calibrated": (7e3, 3.5e4), "korpas-fit": (2e4, 1e5)}
-# FULL_MESH, FULL_END_TIME: provisional, to be set from doc/convergence.md (the level and length of run
-# at which the verdict of the Fig. 5 family has converged); {} is the default level
+# The regime map's level and length of run (studies/fig6_fig8_regime_map.py says why): the default level
+# ({}), 2 s; undecided runs go on to at most FULL_MAX_END_TIME, since an undecided verdict ends a search
 FULL_MESH: dict = {}
 FULL_END_TIME = 2.0  # s
-FULL_MAX_END_TIME = 6.0  # s: undecided runs go on to at most this; an undecided verdict ends a search
+FULL_MAX_END_TIME = 4.0  # s
 SNAPSHOT_INTERVAL = 5e-3  # s: the verdict needs the tip only; snapshots for a look at the shape
 MODES = {
     "full": {"lengths": LENGTHS, "rel_tol": 0.03, "mesh": FULL_MESH,

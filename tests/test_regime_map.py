@@ -27,3 +27,16 @@ def test_grid_brackets_from_a_map():
     ten = out[(10e-3, False)]
     assert (ten["bracket_low"], ten["bracket_high"], ten["between"]) == (6e4, "", "80000: failed")
     assert out[(15e-3, False)]["threshold_w_m2"] == 7e4
+
+
+def test_markdown_tables_one_table_per_law_and_gravity():
+    from ngslce.regime_map import markdown_tables
+
+    rows = [{**_row(6e-3, 1e5, "oscillating"), "frequency_hz": 26.73, "mode": 2, "amplitude_mm": 0.162},
+            {**_row(6e-3, 8e4, "static"), "frequency_hz": "", "mode": "", "amplitude_mm": ""},
+            {**_row(8e-3, 8e4, "failed"), "frequency_hz": "", "mode": "", "amplitude_mm": ""},
+            {**_row(6e-3, 8e4, "static", gravity="True"), "frequency_hz": "", "mode": "", "amplitude_mm": ""}]
+    text = markdown_tables(rows)
+    assert text.count("| L (mm) |") == 2 and "gravity on" in text and "gravity off" in text
+    assert "| 6 | static | oscillating 26.7 Hz, mode 2, 0.16 mm |" in text
+    assert "| 8 | failed | not run |" in text  # a cell without a run says so

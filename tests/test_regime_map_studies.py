@@ -41,6 +41,12 @@ def test_regime_map_ci_mode(tmp_path):
                               "amplitude_mm", "mode"]
     assert {(float(r["length_m"]), float(r["intensity_w_m2"])): r["verdict"] for r in short} == verdict
     assert {r["gravity"] for r in short} == {"False"} and {r["law"] for r in short} == {"paper-calibrated"}
+    # the onset as the grid brackets it: at rest at 7e3, nothing self-oscillates yet (undecided at 3.5e4)
+    with open(tmp_path / "thresholds.csv", newline="") as f:
+        onset = {float(r["length_m"]): r for r in csv.DictReader(f)}
+    assert float(onset[6e-3]["bracket_low"]) == 7e3 and onset[6e-3]["bracket_high"] == ""
+    assert onset[6e-3]["threshold_w_m2"] == "" and onset[6e-3]["between"] == "35000: undecided"
+    assert (tmp_path / "regime_map_table.md").read_text().count("| L (mm) |") == 1
     # the case scenes are the Fig. 5 scene with the grid's values and the mode's mesh
     from ngslce.io import read_results
 
