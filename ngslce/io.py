@@ -94,10 +94,15 @@ def scene_json(scene) -> str:
     return json.dumps(dataclasses.asdict(scene) | {"source": None}, default=list, indent=1)
 
 
+#: the [analysis] fields that say only how long to run: a restart may change them
+RUN_LENGTH_FIELDS = ("end_time", "until_decided", "max_end_time")
+
+
 def _restart_key(resolved: dict) -> dict:
-    """The part of a resolved scene a restart must keep: all but the end time, the output and the name."""
+    """The part of a resolved scene a restart must keep: all but how long to run (RUN_LENGTH_FIELDS),
+    the output and the name."""
     key = {k: v for k, v in resolved.items() if k not in ("output", "name", "description", "source")}
-    key["analysis"] = {k: v for k, v in key["analysis"].items() if k != "end_time"}
+    key["analysis"] = {k: v for k, v in key["analysis"].items() if k not in RUN_LENGTH_FIELDS}
     return key
 
 
@@ -313,7 +318,8 @@ def read_checkpoint(path, scene) -> dict:
     ------
     RestartError
         If the file is not a results file (:class:`ResultsFileError`), was written in another format
-        version or by a scene that differs in more than ``analysis.end_time`` and ``[output]``, or its
+        version or by a scene that differs in more than how long to run (``analysis.end_time``,
+        ``until_decided``, ``max_end_time``) and ``[output]``, or its
         checkpoint is missing or damaged (keys missing, arrays of unequal length, NaN or inf).
     """
     try:
@@ -334,7 +340,7 @@ def read_checkpoint(path, scene) -> dict:
         if differences:
             raise RestartError(f"{path}: was written by a different scene (it differs in "
                                f"{', '.join(differences[:5])}{', ...' if len(differences) > 5 else ''}); a "
-                               "restart may change only analysis.end_time and [output]")
+                               "restart may change only analysis.end_time, until_decided, max_end_time and [output]")
         checkpoint = {k: v[()] for k, v in f["checkpoint"].items()}
         checkpoint_attrs = dict(f["checkpoint"].attrs)
         series = {}

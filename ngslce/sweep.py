@@ -8,8 +8,9 @@ default a ``LocalCluster`` of one single-threaded worker process per core (each 
 (doc/sweeps.md). Every case is checked before any runs.
 
 Resuming: a case whose results file is complete (status "completed" to its end time) is not run
-again; one that stopped (killed, interrupted, or completed to an earlier end time) continues from its
-checkpoint; a failed case keeps its error (``--retry-failed`` runs it anew). A case that fails records
+again; one that stopped (killed, interrupted, or completed to an earlier end time, or undecided at its
+end time when the sweep now asks ``analysis.until_decided``) continues from its checkpoint; a failed
+case keeps its error (``--retry-failed`` runs it anew). A case that fails records
 its error in the summary and the sweep goes on.
 
 Summary: ``DIR/summary.csv`` (one row per case: the swept values, status, the verdict with frequency,
@@ -49,13 +50,16 @@ def case_state(path: Path, scene) -> str:
             status = f.attrs.get("status", "")
             reached = float(f["timeseries/time"][-1]) if "timeseries/time" in f else 0.0
             checkpoint = "checkpoint" in f
+            verdict = str(f["verdict"].attrs.get("verdict", "")) if "verdict" in f else ""
     except OSError:  # not a readable results file: run the case anew (atomic writes leave none such)
         return "new"
     if status == "failed":
         return "failed"
     end = scene.analysis.end_time
     if status == "completed" and (scene.analysis.kind != "transient" or reached >= end * (1 - 1e-9)):
-        return "done"
+        if not (scene.analysis.until_decided and checkpoint and verdict == "undecided"
+                and reached < scene.analysis.longest_time * (1 - 1e-9)):
+            return "done"  # else: a run to its end time, undecided, that may now go on until decided
     return "resume" if checkpoint else "new"
 
 

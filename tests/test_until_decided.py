@@ -63,3 +63,24 @@ def test_a_decided_run_is_not_extended(tmp_path):
 def test_inconsistent_decision_settings_are_refused(text, field):
     with pytest.raises(SceneError, match=field):
         loads_scene(text)
+
+
+def test_an_undecided_case_run_to_its_end_goes_on_when_asked_until_decided(tmp_path):
+    """A sweep's case run to its end time without until_decided, undecided there, continues from its
+    checkpoint once its scene asks until_decided (a restart may change how long to run), and a case so
+    continued is then done."""
+    from ngslce.sweep import case_state, run_or_resume
+
+    plain = loads_scene(SCENE.replace("until_decided = true\nmax_end_time = 0.08\n", ""))
+    deciding = loads_scene(SCENE)
+    path = tmp_path / "case.h5"
+    assert run_or_resume(plain, path) == ("new", "")
+    first = read_results(path)
+    assert first["timeseries"]["time"][-1] == pytest.approx(0.04)
+    assert first["verdict"]["attrs"]["verdict"] == "undecided"  # too short to be judged (see above)
+    assert case_state(path, plain) == "done"  # as it was asked
+    assert case_state(path, deciding) == "resume"
+    assert run_or_resume(deciding, path) == ("resume", "")
+    t = read_results(path)["timeseries"]["time"]
+    assert 0.04 < t[-1] <= 0.08 + 1e-12
+    assert case_state(path, deciding) == "done"  # decided, or undecided at max_end_time
