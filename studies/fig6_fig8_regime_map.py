@@ -40,7 +40,7 @@
 #
 # | mode | lengths | intensities (s = 1): paper-calibrated / Korpas fit | mesh | end time |
 # |---|---|---|---|---|
-# | full | 6, 8, 10, 15 mm | 1.2e5-2e5 (6) and 6e4-1e5 (3, `onset/`) / 2.5e5-7e5 W/m^2 (8) | default level (10.6k dofs at 6 mm) | 2 s |
+# | full | 6, 8, 10, 15 mm | 1.2e5-2e5 (6) and 6e4-1e5 (3, `onset/`) / 2.5e5-7e5 W/m^2 (8) | default level (10.6k dofs at 6 mm) | 2 s, until decided (at most 4 s) |
 # | quick | 6, 8, 10, 15 mm | 1.4e5, 1.8e5, 2e5 / 2.5e5, 4e5, 6e5 W/m^2 | 12 along, fluid 4 mm (7.2k dofs at 6 mm) | 2 s |
 # | ci | 6, 8 mm | 7e3, 3.5e4 / 2e4, 1e5 W/m^2 | 8 along, order 2, fluid 6 mm | 0.02 s |
 #
@@ -95,17 +95,17 @@ INTENSITIES = {"paper-calibrated": {"full": (1.2e5, 1.4e5, 1.6e5, 1.8e5, 1.9e5, 
                "korpas-fit": {"full": KORPAS_INTENSITIES, "quick": (2.5e5, 4.0e5, 6.0e5), "ci": (2e4, 1e5)}}
 # The default level ({}): near the onset its limit cycle is the fine level's within 0.09 % in frequency
 # (doc/convergence.md) and its onset of the large cycles at 6 mm lies within ~4 % in J_o of the fine
-# level's (doc/calibration.md: s 2.7-2.8 against 2.6-2.7), at a quarter of the fine level's cost. 2 s:
-# at 1 s the first cells were undecided, asking for 0.14-0.61 s more; a fixed end rather than
-# until_decided, because the strongly driven states stay undecided however long they run
-# (doc/convergence.md) and a case ends within a known cost
+# level's (doc/calibration.md: s 2.7-2.8 against 2.6-2.7), at a quarter of the fine level's cost. 2 s,
+# and until decided up to 4 s: at 1 s the first 6 mm cells were undecided, asking for 0.14-0.61 s more;
+# at 2 s the 8 and 10 mm beams' slow swings (1.5-4 Hz near the onset) still asked for up to 1.8 s more.
+# No further: the strongly driven states stay undecided however long they run (doc/convergence.md)
 FULL_MESH: dict = {}
 FULL_END_TIME = 2.0  # s
-FULL_UNTIL_DECIDED = False
+FULL_UNTIL_DECIDED = True
 SNAPSHOT_INTERVAL = 2e-3  # s: >= 8 snapshots per period up to ~60 Hz, for the mode of a fast motion
 MODES = {
     "full": {"lengths": LENGTHS, "mesh": FULL_MESH,
-             "end_time": FULL_END_TIME, "until_decided": FULL_UNTIL_DECIDED, "max_end_time": 3 * FULL_END_TIME},
+             "end_time": FULL_END_TIME, "until_decided": FULL_UNTIL_DECIDED, "max_end_time": 2 * FULL_END_TIME},
     "quick": {"lengths": LENGTHS,
               "mesh": {"beam_elements_along": 12, "fluid_h_max": 4e-3}, "end_time": 2.0},
     # one case that stays at rest (Korpas 2e4) and one that moves but has not cycled (1e5) in 0.02 s;
