@@ -78,7 +78,9 @@ def grid_brackets(rows: list[dict]) -> list[dict]:
 def markdown_tables(rows: list[dict]) -> str:
     """The map in the short form (:func:`regime_map_rows`, or read back from its CSV) as Markdown: per
     law and gravity flag a table of lengths (rows) by intensities (columns), each cell the verdict and,
-    for a self-oscillating run, its frequency, cantilever mode and tip amplitude."""
+    for a self-oscillating run, its frequency, cantilever mode and tip amplitude. Rows with a
+    ``longest_regime`` (text) add a second table of it: the verdict is on a run's last regime, which
+    can be one cycle after a long one."""
     def number(v):
         try:
             return float(v)
@@ -101,12 +103,17 @@ def markdown_tables(rows: list[dict]) -> str:
         lengths = sorted({k[0] for k in cells})
         intensities = sorted({k[1] for k in cells})
         head = "| L (mm) | " + " | ".join(f"{j / 10:,.0f} mW/cm^2" for j in intensities) + " |"
-        lines = [f"**{law}, gravity {'on' if gravity else 'off'}**", "", head,
-                 "|---|" + "---|" * len(intensities)]
-        for length in lengths:
-            row = [text(cells[(length, j)]) if (length, j) in cells else "not run" for j in intensities]
-            lines.append(f"| {length * 1e3:g} | " + " | ".join(row) + " |")
-        parts.append("\n".join(lines))
+        title = f"**{law}, gravity {'on' if gravity else 'off'}**"
+        tables = [(title, text)]
+        if any(r.get("longest_regime") for r in cells.values()):
+            tables.append((title[:-2] + ": the longest cycling regime of each run**",
+                           lambda r: r.get("longest_regime") or "-"))
+        for caption, what in tables:
+            lines = [caption, "", head, "|---|" + "---|" * len(intensities)]
+            for length in lengths:
+                row = [what(cells[(length, j)]) if (length, j) in cells else "not run" for j in intensities]
+                lines.append(f"| {length * 1e3:g} | " + " | ".join(row) + " |")
+            parts.append("\n".join(lines))
     return "\n\n".join(parts) + "\n"
 
 

@@ -76,6 +76,7 @@ from ngslce.regime_map import (cell, grid_brackets, markdown_tables, plot_fig6, 
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
+DOC_IMG = DOC_DATA.parent / "img"
 SWEEP_NAME = "fig6_fig8_sweep.toml"
 LENGTHS = (6e-3, 8e-3, 10e-3, 15e-3)  # m: the paper's Figs. 6 and 8
 LAW = "paper-calibrated"  # solid.stretch_law.kind: the scene's, fitted to the paper's Fig. 5
@@ -252,10 +253,15 @@ def table(sweep_path, output_dir=None) -> list[dict]:
             wall = sweep_row["wall_s"] if np.isfinite(sweep_row["wall_s"]) else walls.get(path.name, math.nan)
             row.update(status=sweep_row["status"], wall_s=wall, error=sweep_row["error"])
             if _has_series(path):
-                motion = summarize(path).as_row()
+                summary = summarize(path)
+                motion = summary.as_row()
                 row.update({k: motion[k] for k in ("verdict", "frequency_hz", "secondary_frequency_hz",
                                                    "amplitude_mm", "mode", "mode_share", "cycles",
                                                    "needed_time_s", "leaning", "end_time_s", "reason")})
+                # the verdict is on the last regime, which may be one cycle after a long one
+                cycling = [r for r in (summary.verdict.regimes if summary.verdict else ()) if r.kind == "cycles"]
+                row["longest_regime"] = (max(cycling, key=lambda r: r.t_end - r.t_start).describe()
+                                         if cycling else "")
         row["results"] = path.name
         rows.append(row)
     return rows
@@ -323,12 +329,17 @@ def main(argv=None) -> int:
     rows = tables(sweeps, args.output_dir)
     folder = DOC_DATA if mode == "full" else Path(args.output_dir)
     print(write_csv(rows, folder / f"fig8_regime_map{'_gravity' if args.gravity else ''}.csv"))
-    short = merged_rows(folder / "regime_map.csv", regime_map_rows(rows))
+    current = regime_map_rows(rows)
+    shown = merged_rows(folder / "regime_map.csv",
+                        [{**r, "longest_regime": row.get("longest_regime", "")} for r, row in zip(current, rows)])
+    short = merged_rows(folder / "regime_map.csv", current)
     print(write_csv(short, folder / "regime_map.csv"))
     print(write_csv(grid_brackets(short), folder / "thresholds.csv"))
-    (folder / "regime_map_table.md").write_text(markdown_tables(short))  # doc/results_paper.md includes it
+    (folder / "regime_map_table.md").write_text(markdown_tables(shown))  # doc/results_paper.md includes it
     for png in [*plot_fig6(rows, args.output_dir), plot_fig8(rows, args.output_dir)]:
         print(png)
+    if mode == "full" and not args.gravity:  # doc/results_paper.md shows the map
+        print(plot_fig8(rows, DOC_IMG))
     return 0
 
 

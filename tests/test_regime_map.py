@@ -40,3 +40,7 @@ def test_markdown_tables_one_table_per_law_and_gravity():
     assert text.count("| L (mm) |") == 2 and "gravity on" in text and "gravity off" in text
     assert "| 6 | static | oscillating 26.7 Hz, mode 2, 0.16 mm |" in text
     assert "| 8 | failed | not run |" in text  # a cell without a run says so
+    rows[0]["longest_regime"] = "23 cycles 0.079-3.931 s (5.9 Hz, 1.92 mm, 22 shadowed)"
+    text = markdown_tables(rows)
+    assert text.count("| L (mm) |") == 3 and "longest cycling regime" in text
+    assert "| 6 | - | 23 cycles 0.079-3.931 s (5.9 Hz, 1.92 mm, 22 shadowed) |" in text
