@@ -18,7 +18,9 @@
 # "undecided" cell hatched and labelled so, with the simulated time its verdict still asks for (never
 # counted as static); a failed run crossed out. In full mode the table behind the map is written to
 # `doc/data/fig8_regime_map.csv`, and its short form (law, length_m, intensity_w_m2, gravity, verdict,
-# frequency_hz, amplitude_mm, mode) to `doc/data/regime_map.csv`, from the results files.
+# frequency_hz, amplitude_mm, mode; the rows of other laws or of `--gravity` kept) to
+# `doc/data/regime_map.csv`, the onset per length as the grid brackets it to `doc/data/thresholds.csv`
+# and the map as Markdown to `doc/data/regime_map_table.md`, from the results files.
 #
 # **The law and the intensity axis.** The paper's lambda_par(T) is unpublished. By default (`--law
 # paper-calibrated`, the scene's) the law is the one calibrated to the paper's own Fig. 5 (the Korpas
@@ -44,20 +46,20 @@
 # | quick | 6, 8, 10, 15 mm | 1.4e5, 1.8e5, 2e5 / 2.5e5, 4e5, 6e5 W/m^2 | 12 along, fluid 4 mm (7.2k dofs at 6 mm) | 2 s |
 # | ci | 6, 8 mm | 7e3, 3.5e4 / 2e4, 1e5 W/m^2 | 8 along, order 2, fluid 6 mm | 0.02 s |
 #
-# **Result.** Not yet run in full: its mesh level and length of run wait for the convergence study. One
-# quick case with the Korpas fit, L = 15 mm at 4e5 W/m^2: the beam swings so far that it reaches the tank's left wall at
-# 0.44 s (contact is not modelled: the run fails and the map says so), remeshing 6 times on the way.
+# **Result (full, 2026-12-23; doc/results_paper.md).** Onset from the grid: 6 mm 8,000-10,000 mW/cm^2,
+# 8 mm 8,000-12,000; above it a converged small second/third-mode oscillation at the shadow's edge (6 mm:
+# 26.7-30.8 Hz, rising with J_o), large first-mode shadowed swings (6 mm at 18,000: 8.1 Hz, 1.61 mm,
+# sustained) whose frequency falls with the length (8 mm ~5.9 Hz, 10 mm ~3.5 Hz), or both in turn; the
+# 15 mm beam reaches the tank's wall (contact is not modelled: "failed"). Many cells end "undecided"
+# on a new last regime after long sustained ones: the Markdown table gives each run's longest regime.
+# Four cells were stopped part-way and one not run (the sweep resumes them).
 #
-# **Cost (measured, loaded 2-core machine, one thread per case).** ci: 4 cases of 3-6 s (~20 s in all).
-# quick, L = 15 mm at 4e5: 13 min for its 0.44 s, of which 4.5 min in 6 remeshes (20-60 s each, every
-# ~40 ms of a large swing) and ~1.5 min compiling the forms; 6 mm cases (doc/results_paper.md) 1-13 min
-# per 2 s. So a long beam that swings widely costs ~1 h per 2 s on the quick mesh and more on the
-# default one; estimate for full (32 cases, default mesh): 10-20 h on 2 cores, quick (12 cases) 3-5 h.
-# Those remeshes compiled the forms again each time; since the compiled-code cache keeps them
-# (ngslce/compiled.py) a remesh costs its meshing and transfer only (the 15 mm curl of the hard cases:
-# 2 remeshes, 264 -> 127 s cold, 55 s warm), and a worker's later cases no longer recompile.
+# **Cost (measured, 2 single-threaded workers, 2 cores).** full: 112 min for the 36 cells (stopped
+# twice and resumed), 2-19 min per completed cell, 2.97 h of step time in all (doc/results_paper.md);
+# ci: 4 cases of 3-6 s (~20 s in all). A remesh costs its meshing and transfer only: the compiled-code
+# cache (ngslce/compiled.py) keeps the forms, so a worker's later cases do not recompile either.
 # Run: `python studies/fig6_fig8_regime_map.py [--ci | --full] [--law KIND] [--law-scale S] [--intensities J ...]
-# [--workers N] [-o DIR]`.
+# [--lengths L ...] [--gravity] [--workers N] [-o DIR]`.
 
 # %%
 from __future__ import annotations
