@@ -340,7 +340,7 @@ def read_checkpoint(path, scene) -> dict:
         if differences:
             raise RestartError(f"{path}: was written by a different scene (it differs in "
                                f"{', '.join(differences[:5])}{', ...' if len(differences) > 5 else ''}); a "
-                               "restart may change only analysis.end_time, until_decided, max_end_time and [output]")
+                               f"restart may change only analysis.{', '.join(RUN_LENGTH_FIELDS)} and [output]")
         checkpoint = {k: v[()] for k, v in f["checkpoint"].items()}
         checkpoint_attrs = dict(f["checkpoint"].attrs)
         series = {}

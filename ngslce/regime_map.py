@@ -88,7 +88,8 @@ def markdown_tables(rows: list[dict]) -> str:
             return math.nan
 
     def text(r):
-        word, f, mode, amp = str(r["verdict"]), number(r["frequency_hz"]), number(r["mode"]), number(r["amplitude_mm"])
+        word = str(r["verdict"])
+        f, mode, amp = (number(r[k]) for k in ("frequency_hz", "mode", "amplitude_mm"))
         if word in ("oscillating", "complex") and np.isfinite(f):
             m = f", mode {int(mode)}" if np.isfinite(mode) else ""
             return f"{word} {f:.3g} Hz{m}, {amp:.2g} mm"
@@ -290,5 +291,5 @@ def plot_fig8(rows, output_dir=".") -> Path:
     return path
 
 
-__all__ = ["REGIME_MAP_COLUMNS", "THRESHOLD_COLUMNS", "cell", "grid_brackets", "markdown_tables", "plot_fig6", "plot_fig8",
-           "regime_map_rows"]
+__all__ = ["REGIME_MAP_COLUMNS", "THRESHOLD_COLUMNS", "cell", "grid_brackets", "markdown_tables", "plot_fig6",
+           "plot_fig8", "regime_map_rows"]
