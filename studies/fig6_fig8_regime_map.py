@@ -68,13 +68,14 @@ import argparse
 import csv
 import math
 import os
+import shutil
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from ngslce.regime_map import (cell, grid_brackets, markdown_tables, plot_fig6, plot_fig8,  # noqa: F401 - cell: API
-                               regime_map_rows)
+from ngslce.regime_map import (REGIME_MAP_COLUMNS, cell, grid_brackets, markdown_tables,  # noqa: F401 - cell: API
+                               plot_fig6, plot_fig8, regime_map_rows)
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
@@ -83,9 +84,11 @@ SWEEP_NAME = "fig6_fig8_sweep.toml"
 LENGTHS = (6e-3, 8e-3, 10e-3, 15e-3)  # m: the paper's Figs. 6 and 8
 LAW = "paper-calibrated"  # solid.stretch_law.kind: the scene's, fitted to the paper's Fig. 5
 LAW_SCALE = 1.0  # solid.stretch_law.temperature_scale s (1: the law as it is)
-# W/m^2, for s = 1, per law and mode. Korpas fit: brackets its onset (~3.5e5-4.2e5 for the 6 mm beam),
-# denser near it. Paper-calibrated (the Korpas fit at 2.7 x the temperature rise, so the same motion at
-# J_o / 2.7): the onset near 1.25e5-1.5e5; the paper's quoted 18,000 and 19,000 mW/cm^2 included
+# W/m^2, for s = 1, per law and mode. Paper-calibrated (the Korpas fit at 2.7 x the temperature rise, so
+# the same motion as the Korpas fit at 2.7 J_o): the paper's grid, its quoted 18,000 and 19,000 mW/cm^2
+# included; the 6 mm onset lies below it, at 8e4-1e5 on the default level (2026-12-23, ONSET_INTENSITIES).
+# Korpas fit: chosen before that measurement around an onset expected at 3.5e5-4.2e5; the full map's
+# 6 mm onset puts it at 2.16e5-2.7e5, so its lowest cells sit just above the onset
 KORPAS_INTENSITIES = (2.5e5, 3.0e5, 3.5e5, 4.0e5, 4.5e5, 5.0e5, 6.0e5, 7.0e5)
 # W/m^2, s = 1: full mode's cells below the paper's grid, in a sweep of their own (ONSET_FOLDER), so
 # that the map brackets the onset: the 6 mm beam already self-oscillates at 1.2e5 on the default level
@@ -331,17 +334,16 @@ def main(argv=None) -> int:
     rows = tables(sweeps, args.output_dir)
     folder = DOC_DATA if mode == "full" else Path(args.output_dir)
     print(write_csv(rows, folder / f"fig8_regime_map{'_gravity' if args.gravity else ''}.csv"))
-    current = regime_map_rows(rows)
-    shown = merged_rows(folder / "regime_map.csv",
-                        [{**r, "longest_regime": row.get("longest_regime", "")} for r, row in zip(current, rows)])
-    short = merged_rows(folder / "regime_map.csv", current)
+    shown = merged_rows(folder / "regime_map.csv", [{**r, "longest_regime": row.get("longest_regime", "")}
+                                                    for r, row in zip(regime_map_rows(rows), rows)])
+    short = [{k: r[k] for k in REGIME_MAP_COLUMNS} for r in shown]  # the CSV's columns only
     print(write_csv(short, folder / "regime_map.csv"))
     print(write_csv(grid_brackets(short), folder / "thresholds.csv"))
     (folder / "regime_map_table.md").write_text(markdown_tables(shown))  # doc/results_paper.md includes it
     for png in [*plot_fig6(rows, args.output_dir), plot_fig8(rows, args.output_dir)]:
         print(png)
     if mode == "full" and not args.gravity:  # doc/results_paper.md shows the map
-        print(plot_fig8(rows, DOC_IMG))
+        print(shutil.copy(Path(args.output_dir) / "fig8_regime_map.png", DOC_IMG))
     return 0
 
 
