@@ -249,12 +249,18 @@ def judge(s, amplitude, rest, weight=None, scale2: float | None = None) -> Judge
 
 
 def fit_window(s, amplitude) -> int:
-    """First of the cycles to fit: the last MIN_CYCLES and each earlier one consistent with them.
+    """First of the cycles to fit: the last MIN_CYCLES and each earlier one consistent with them --
+    or fewer, while a transient faster than any single-transient envelope is among them.
 
     The families hold asymptotically, and the first cycles of a regime often follow none of them: an
     earlier cycle is taken in while it raises the best chi^2 by no more than DECISION_SIGMAS^2 (scaled).
     Only the single-transient families (floquet, landau) choose: the two-rate one would take in a fast
     initial drop that only it can fit, and leave a limit cycle reached after such a drop no family.
+    For the same reason the last MIN_CYCLES lose their oldest cycles (down to 5, which cannot decide)
+    while only the two-rate family fits them: it cannot tell a limit cycle approached after the drop
+    from a slow decay, as its decay after the transient is a constant rate -- six cycles of a 10 mm
+    beam, the first (its release) 16 % above the second, then 2.5, 2.2, 1.7, 0.8 % less each cycle,
+    were "static" by that family alone (single-transient fits 15-20 chi^2 worse).
     """
     s, amplitude = np.asarray(s, dtype=float), np.asarray(amplitude, dtype=float)
     n = s.size
@@ -262,9 +268,17 @@ def fit_window(s, amplitude) -> int:
     if n - first < 5:
         return first
 
-    def chi2(k):
-        return min(_minimum(f, "chi2", s[k:], amplitude[k:], np.ones(n - k), 1.0)[0] for f in _FAMILIES[:2])
+    def chi2(k, families=_FAMILIES[:2]):
+        return min(_minimum(f, "chi2", s[k:], amplitude[k:], np.ones(n - k), 1.0)[0] for f in families)
 
+    def worse_than_two_rate(k):
+        two_rate = chi2(k, ("two-rate",))
+        return chi2(k) - two_rate > DECISION_SIGMAS ** 2 * max(1.0, two_rate / (n - k - 4))
+
+    if worse_than_two_rate(first):
+        while n - first > 5 and worse_than_two_rate(first):
+            first += 1
+        return first
     current = chi2(first)
     while first > max(n - MAX_FIT_CYCLES, 0):
         extended = chi2(first - 1)

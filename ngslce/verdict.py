@@ -280,9 +280,14 @@ def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None =
         reason = f"the envelope of {fitted} cycles cannot go to rest: {label}"
     else:
         leaning = "oscillating" if judgement.against_rest >= judgement.against_sustained else "static"
-        reason = (f"{n} cycles, {MIN_CYCLES} needed" if n < MIN_CYCLES else
-                  f"{n} cycles at {frequency:.3g} Hz, envelope {label} ({100 * decay:.2g} %/cycle now): "
-                  "cannot tell a limit cycle from rest yet")
+        if n < MIN_CYCLES:
+            reason = f"{n} cycles, {MIN_CYCLES} needed"
+        elif fitted < MIN_CYCLES:  # envelope.fit_window left the oldest out: a faster transient
+            reason = (f"{n} cycles at {frequency:.3g} Hz, the first {first} falling faster than any "
+                      f"single-transient envelope: {fitted} after it, {MIN_CYCLES} needed")
+        else:
+            reason = (f"{n} cycles at {frequency:.3g} Hz, envelope {label} ({100 * decay:.2g} %/cycle "
+                      "now): cannot tell a limit cycle from rest yet")
     needed = 0.0
     if word == "undecided" and estimate_time:
         if since > period:

@@ -229,6 +229,43 @@ def test_issue_17_example_is_not_static():
     assert v.cycles == 10 and v.regimes[-1].shadowed == 10
 
 
+#: the regime map's 10 mm beam at 18,000 mW/cm^2 (default level, paper-calibrated law, 2 s): its six
+#: cycles, shadowed in each, as the verdict found them (m; middles and periods in s). The first is the
+#: release from the initial bend, 16 % above the second and 35 % longer.
+RELEASE_AMPLITUDES = np.array([4.0302, 3.3798, 3.2938, 3.2229, 3.1675, 3.1426]) * 1e-3
+RELEASE_MIDDLES = np.array([0.4112, 0.7087, 0.9996, 1.2883, 1.5751, 1.8618])
+RELEASE_PERIODS = np.array([0.3865, 0.2854, 0.2910, 0.2875, 0.2863, 0.2864])
+
+
+def test_a_release_then_slowing_decay_is_not_static():
+    """After its release the envelope loses 2.5, 2.2, 1.7, 0.8 % per cycle: a limit cycle near 3.1 mm
+    or a slow decay, five cycles cannot tell. Only the two-rate family fits all six (the single-transient
+    ones are 15-20 chi^2 worse), and its decay after the transient is one constant rate, so it
+    rejected a limit cycle: the map called this "static". envelope.fit_window leaves the release out."""
+    from ngslce.envelope import fit_window
+
+    # the record rebuilt from its turning points, half-cosines between them: every maximum at the
+    # same height, each minimum twice its cycle's amplitude below, at the cycle's middle (cycles run
+    # from maximum to maximum, the first -- the release -- the longest)
+    top = -1e-3
+    maxima = np.r_[0.1736, 0.5601 + np.cumsum(np.r_[0.0, RELEASE_PERIODS[1:]])]
+    times = np.r_[0.0, np.ravel(np.column_stack([maxima[:-1], RELEASE_MIDDLES])), maxima[-1], 2.1]
+    levels = np.r_[top - 2e-3, np.ravel(np.column_stack([np.full(6, top), top - 2 * RELEASE_AMPLITUDES])),
+                   top, top - 2e-3]
+    t = np.arange(0.0, 2.1, 1e-3)
+    k = np.clip(np.searchsorted(times, t, side="right") - 1, 0, times.size - 2)
+    u = (t - times[k]) / (times[k + 1] - times[k])
+    y = levels[k] + (levels[k + 1] - levels[k]) * 0.5 * (1 - np.cos(np.pi * u))
+    v = verdict(t, y, length=10e-3)
+    # exact by construction but for the parabolas through sampled turning points (1 ms samples)
+    assert v.cycles == 6 and v.amplitudes == pytest.approx(RELEASE_AMPLITUDES, rel=1e-3)
+    # which way it leans is a tie here (chi^2 excesses 0.1 and 0 on the map run): not asserted
+    assert v.word == "undecided" and "6 needed" in v.reason and 0 < v.needed_time < math.inf
+    period = float(np.mean(RELEASE_PERIODS))
+    s = (RELEASE_MIDDLES - RELEASE_MIDDLES[-1]) / period
+    assert fit_window(s, RELEASE_AMPLITUDES / np.median(RELEASE_AMPLITUDES)) == 1
+
+
 def test_at_rest_and_moving_without_cycles():
     t = np.linspace(0.0, 1.0, 500)
     still = verdict(t, np.full_like(t, -2e-3), length=L)
