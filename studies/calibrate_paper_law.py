@@ -106,7 +106,7 @@ TOLERANCE_CHECK = (2.4, 2.8)
 MODES = {"full": {"levels": {"default": Ladder({}, LADDER),
                              "default, tolerance 5e-4": Ladder({}, TOLERANCE_CHECK, 5e-4, fitted=False),
                              "fine": Ladder(RESOLUTION_LEVELS["fine"], FINE_LADDER)},
-                  "fit": "fine", "end_time": 1.0},
+                  "fit": "fine", "end_time": 1.0, "long_end_time": 2.0},
          "ci": {"levels": {"coarse": Ladder({"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3},
                                             (2.8, 3.6))},
                 "fit": "coarse", "end_time": 0.03}}
@@ -120,6 +120,10 @@ MEASURED_CYCLES = 3
 
 #: the results file of the shipped law's own run (kind = "paper-calibrated")
 CONFIRMATION = "paper-calibrated"
+#: the shipped law's run on the fitting level to the mode's "long_end_time" (2 s in full mode): the
+#: default level's Fig. 5 cell of the regime map settles into slow first-mode swings only after ~1 s,
+#: beyond the ladder's 1 s records, so whether the fine level does too is what this run asks
+LONG_RUN = "paper-calibrated_long"
 
 
 def run_name(scale: float | None) -> str:
@@ -153,6 +157,19 @@ def _status(path: Path) -> str | None:
 def results_path(output_dir, level: str, scale: float | None) -> Path:
     """Where a run's results file is: ``output_dir/level/scale<s>.h5`` (None: the shipped law's)."""
     return Path(output_dir) / level.replace(", ", "_").replace(" ", "") / f"{run_name(scale)}.h5"
+
+
+def long_scene(mode="full"):
+    """The shipped law's scene on the fitting level to the mode's ``long_end_time`` (None: no such run)."""
+    m = MODES[mode]
+    if m.get("long_end_time") is None:
+        return None
+    s = shipped_scene(mode)
+    return s.replace(name=LONG_RUN, analysis=dataclasses.replace(s.analysis, end_time=m["long_end_time"]))
+
+
+def long_results_path(output_dir, mode="full") -> Path:
+    return results_path(output_dir, MODES[mode]["fit"], None).with_name(f"{LONG_RUN}.h5")
 
 
 def _run_one(args) -> str:
@@ -280,6 +297,10 @@ def run(mode="full", output_dir=".", jobs: int = 1) -> dict:
     if fitted is not None:
         if calibrated_scale(fitted) == PAPER_CALIBRATED_SCALE:
             _run_one((None, m["fit"], mode, str(output_dir)))
+            if long_scene(mode) is not None:
+                from ngslce.sweep import run_or_resume
+
+                run_or_resume(long_scene(mode), long_results_path(output_dir, mode), anew_if_other=True)
         else:
             print(f"the ladder fits s* = {calibrated_scale(fitted):g}; ngslce.materials ships "
                   f"PAPER_CALIBRATED_SCALE = {PAPER_CALIBRATED_SCALE:g}: set it to s*, then run again to "
@@ -309,7 +330,8 @@ def results(output_dir=".", mode="full") -> dict:
     runs = _measured(output_dir, mode)
     out = {"target_frequency_hz": TARGET_FREQUENCY, "paper_intensity_w_m2": PAPER_INTENSITY,
            "law": "korpas-fit", "fitted_on": m["fit"], "measured_cycles": MEASURED_CYCLES, "ladder": runs,
-           "fits": {}, "fitted_scale": None, "scale": None, "confirmation": None}
+           "fits": {}, "fitted_scale": None, "scale": None, "confirmation": None,
+           "long_run": long_run(long_results_path(output_dir, mode))}
     for level, ladder in m["levels"].items():
         if ladder.fitted:
             fitted = fit(_points(runs, level))
@@ -332,6 +354,27 @@ def results(output_dir=".", mode="full") -> dict:
                                **measured}
         if measured["frequency_hz"] is not None:
             out["residual_hz"] = measured["frequency_hz"] - TARGET_FREQUENCY
+    return out
+
+
+def long_run(path: Path) -> dict | None:
+    """The long run's verdict (ngslce.summary: the last regime's word, frequency, amplitude, mode, and
+    every regime of the record) and its large cycles after the release as :func:`measure` reads them;
+    None without the file. Its law is read from the file's own scene."""
+    from ngslce.io import read_results
+    from ngslce.scene import loads_scene
+    from ngslce.summary import summarize
+
+    if not Path(path).exists():
+        return None
+    law = loads_scene(read_results(path)["scene"]).solid.stretch_law
+    row = summarize(path).as_row()
+    keep = ("verdict", "reason", "frequency_hz", "amplitude_mm", "mode", "mode_share", "cycles", "envelope",
+            "a_inf_mm", "a_inf_sigma_mm", "needed_time_s", "end_time_s")
+    out = {"law": law.kind, "scale": law.temperature_scale, **{k: row[k] for k in keep},
+           "regime_split": [x for x in row["regime_split"].split("; ") if x], "first_cycles": measure(path)}
+    if not math.isfinite(out["mode"]):  # no mode fitted (too few snapshots in the regime)
+        out.update(mode=None, mode_share=None)
     return out
 
 
@@ -380,6 +423,14 @@ def markdown_table(r: dict) -> str:
             lines.append(f"- the shipped law's own run: {r['confirmation']['frequency_hz']:.3f} Hz, residual "
                          f"{r['residual_hz']:+.3f} Hz ({100 * r['residual_hz'] / r['target_frequency_hz']:+.2f} %) "
                          f"against the paper's {r['target_frequency_hz']:g} Hz.")
+    long = r.get("long_run")
+    if long:
+        lines += ["", f"The {long['law']} law (s = {long['scale']:g}) over {long['end_time_s']:.3g} s on the "
+                  f"{r['fitted_on']} level "
+                  f"({long['first_cycles']['dofs']} dofs, {long['first_cycles']['wall_s']:.0f} s): verdict "
+                  f"**{long['verdict']}** -- {long['reason']}; last regime {long['cycles']} cycles at "
+                  f"{long['frequency_hz']:.3f} Hz, {long['amplitude_mm']:.3f} mm, mode {_mode(long)}. Regimes:", ""]
+        lines += [f"- {x}" for x in long["regime_split"]]
     return "\n".join(lines) + "\n"
 
 
