@@ -297,10 +297,7 @@ def run(mode="full", output_dir=".", jobs: int = 1) -> dict:
     if fitted is not None:
         if calibrated_scale(fitted) == PAPER_CALIBRATED_SCALE:
             _run_one((None, m["fit"], mode, str(output_dir)))
-            if long_scene(mode) is not None:
-                from ngslce.sweep import run_or_resume
-
-                run_or_resume(long_scene(mode), long_results_path(output_dir, mode), anew_if_other=True)
+            run_long(output_dir, mode)
         else:
             print(f"the ladder fits s* = {calibrated_scale(fitted):g}; ngslce.materials ships "
                   f"PAPER_CALIBRATED_SCALE = {PAPER_CALIBRATED_SCALE:g}: set it to s*, then run again to "
@@ -330,8 +327,7 @@ def results(output_dir=".", mode="full") -> dict:
     runs = _measured(output_dir, mode)
     out = {"target_frequency_hz": TARGET_FREQUENCY, "paper_intensity_w_m2": PAPER_INTENSITY,
            "law": "korpas-fit", "fitted_on": m["fit"], "measured_cycles": MEASURED_CYCLES, "ladder": runs,
-           "fits": {}, "fitted_scale": None, "scale": None, "confirmation": None,
-           "long_run": long_run(long_results_path(output_dir, mode))}
+           "fits": {}, "fitted_scale": None, "scale": None, "confirmation": None}
     for level, ladder in m["levels"].items():
         if ladder.fitted:
             fitted = fit(_points(runs, level))
@@ -355,6 +351,18 @@ def results(output_dir=".", mode="full") -> dict:
         if measured["frequency_hz"] is not None:
             out["residual_hz"] = measured["frequency_hz"] - TARGET_FREQUENCY
     return out
+
+
+def run_long(output_dir=".", mode="full") -> Path | None:
+    """Run (or resume, or keep) the shipped law's long run; its results file, None in a mode without."""
+    from ngslce.sweep import run_or_resume
+
+    if long_scene(mode) is None:
+        return None
+    path = long_results_path(output_dir, mode)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    run_or_resume(long_scene(mode), path, anew_if_other=True)
+    return path
 
 
 def long_run(path: Path) -> dict | None:
@@ -423,15 +431,30 @@ def markdown_table(r: dict) -> str:
             lines.append(f"- the shipped law's own run: {r['confirmation']['frequency_hz']:.3f} Hz, residual "
                          f"{r['residual_hz']:+.3f} Hz ({100 * r['residual_hz'] / r['target_frequency_hz']:+.2f} %) "
                          f"against the paper's {r['target_frequency_hz']:g} Hz.")
-    long = r.get("long_run")
-    if long:
-        lines += ["", f"The {long['law']} law (s = {long['scale']:g}) over {long['end_time_s']:.3g} s on the "
-                  f"{r['fitted_on']} level "
-                  f"({long['first_cycles']['dofs']} dofs, {long['first_cycles']['wall_s']:.0f} s): verdict "
-                  f"**{long['verdict']}** -- {long['reason']}; last regime {long['cycles']} cycles at "
-                  f"{long['frequency_hz']:.3f} Hz, {long['amplitude_mm']:.3f} mm, mode {_mode(long)}. Regimes:", ""]
-        lines += [f"- {x}" for x in long["regime_split"]]
     return "\n".join(lines) + "\n"
+
+
+def long_table(long: dict, level: str) -> str:
+    """The long run's verdict and regimes, as Markdown (doc/calibration.md includes it)."""
+    lines = [f"The {long['law']} law (s = {long['scale']:g}) over {long['end_time_s']:.3g} s on the {level} "
+             f"level ({long['first_cycles']['dofs']} dofs, {long['first_cycles']['wall_s']:.0f} s): verdict "
+             f"**{long['verdict']}** -- {long['reason']}; last regime {long['cycles']} cycles at "
+             f"{long['frequency_hz']:.3f} Hz, {long['amplitude_mm']:.3f} mm, mode {_mode(long) or '-'}. "
+             f"Large cycles after the release: {long['first_cycles']['measured'] or 'none'}. Regimes:", ""]
+    return "\n".join(lines + [f"- {x}" for x in long["regime_split"]]) + "\n"
+
+
+def write_long_json(output_dir=".", mode="full", path=None) -> Path | None:
+    """doc/data/calibration_long.json and calibration_long_table.md from the long run's file (None
+    without it)."""
+    long = long_run(long_results_path(output_dir, mode))
+    if long is None:
+        return None
+    path = Path(path) if path is not None else DOC_DATA / "calibration_long.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"level": MODES[mode]["fit"], **long}, indent=1, default=_plain) + "\n")
+    path.with_name(path.stem + "_table.md").write_text(long_table(long, MODES[mode]["fit"]))
+    return path
 
 
 def _mode(x: dict) -> str:
@@ -483,9 +506,15 @@ if __name__ == "__main__":
     parser.add_argument("--ci", action="store_true")
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("-o", "--output-dir", default="calibration_runs")
+    parser.add_argument("--long-only", action="store_true",
+                        help="only the shipped law's long run (full mode: 2 s on the fine level)")
     args = parser.parse_args()
     mode = "ci" if args.ci else "full"
+    if args.long_only:
+        run_long(args.output_dir, mode)
+        print(write_long_json(args.output_dir, mode))
+        raise SystemExit(0)
     print(json.dumps(run(mode, args.output_dir, args.jobs), indent=1, default=_plain))
     if mode == "full":
-        print(write_json(args.output_dir, mode))
+        print(write_json(args.output_dir, mode), write_long_json(args.output_dir, mode))
     print(plot(args.output_dir, mode, path=DOC_FIGURE if mode == "full" else None))

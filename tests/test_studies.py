@@ -1,6 +1,7 @@
 """The study scripts run in quick mode, and what they plot is checked against the inputs."""
 
 import importlib.util
+import json
 from pathlib import Path
 
 import numpy as np
@@ -205,17 +206,18 @@ def test_calibration_study_ci_mode_and_its_fit(tmp_path):
     assert "| coarse | korpas-fit, scaled | 2.8 |" in cal.markdown_table(out)
     assert out["fits"] == {"coarse": None} and (tmp_path / "coarse" / "scale2.8.h5").exists()
     assert cal.plot(tmp_path, "ci").exists()
-    assert out["long_run"] is None and cal.long_scene("ci") is None  # CI mode has no long run
+    assert cal.long_scene("ci") is None and cal.write_long_json(tmp_path, "ci") is None  # none in CI mode
     # the long run's report, read from a results file (the 2.8 run's here): law and scale from the
     # file's own scene, the verdict's regimes
     import shutil
 
     shutil.copy(tmp_path / "coarse" / "scale2.8.h5", cal.long_results_path(tmp_path, "ci"))
-    long = cal.results(tmp_path, "ci")["long_run"]
+    written = cal.write_long_json(tmp_path, "ci", path=tmp_path / "calibration_long.json")
+    long = json.loads(written.read_text())
     assert (long["law"], long["scale"]) == ("korpas-fit", 2.8) and long["end_time_s"] == pytest.approx(0.03)
     assert long["verdict"] in ("static", "undecided") and long["regime_split"]
-    assert "The korpas-fit law (s = 2.8) over 0.03 s on the coarse level" in cal.markdown_table(
-        cal.results(tmp_path, "ci"))
+    assert "The korpas-fit law (s = 2.8) over 0.03 s on the coarse level" in written.with_name(
+        "calibration_long_table.md").read_text()
     assert cal.long_scene("full").analysis.end_time == 2.0
     assert cal.long_scene("full").solid.stretch_law.kind == "paper-calibrated"
     reached = cal.fit([(2.8, 8.4), (3.0, 8.8), (3.4, 9.6)])
