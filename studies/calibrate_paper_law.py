@@ -165,7 +165,9 @@ def long_scene(mode="full"):
     if m.get("long_end_time") is None:
         return None
     s = shipped_scene(mode)
-    return s.replace(name=LONG_RUN, analysis=dataclasses.replace(s.analysis, end_time=m["long_end_time"]))
+    # the level named in the scene as well (its values are set already): the run says what it is
+    mesh = dataclasses.replace(s.mesh, level=m["fit"]) if m["fit"] in RESOLUTION_LEVELS else s.mesh
+    return s.replace(name=LONG_RUN, mesh=mesh, analysis=dataclasses.replace(s.analysis, end_time=m["long_end_time"]))
 
 
 def long_results_path(output_dir, mode="full") -> Path:
