@@ -40,7 +40,10 @@
 # (tests/test_materials.py checks that it is the value in doc/data/calibration.json); run again, the
 # study runs the shipped law itself (its cap at 120 C included) to confirm it, and `write_json()` writes
 # doc/data/calibration.json: the ladder, s*, the shipped law's frequency and its residual, the slope
-# df/ds of the qualifying runs and the change of s that moves the frequency by 1 %.
+# df/ds of the qualifying runs and the change of s that moves the frequency by 1 %. The shipped law's
+# own run is then taken on the fine level to 2 s (`run_long`, `--long-only` alone): its verdict and
+# regimes go to doc/data/calibration_long.json, as the default level's Fig. 5 cell of the regime map
+# reaches its slow first-mode swings only after ~1 s.
 #
 # **Result (fixed Stokes model, 2026-12-22; doc/calibration.md has the table).** The large cycles come
 # in two kinds and neither passes through 9.5 Hz: slow ~7.9 Hz ones at s = 2.3-2.5 on the default level
