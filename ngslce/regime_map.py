@@ -75,6 +75,24 @@ def grid_brackets(rows: list[dict]) -> list[dict]:
     return out
 
 
+def merged_thresholds(path, rows: list[dict]) -> list[dict]:
+    """The CSV's rows at ``path`` (doc/data/thresholds.csv) whose (law, length, gravity, method) is not
+    among ``rows``, then ``rows``: the grid brackets of the map (method "grid") and the bisections of
+    the Fig. 9 search ("bisection") share the file, each study replacing only its own rows."""
+    import csv
+    from pathlib import Path
+
+    def key(r):
+        return (str(r["law"]), float(r["length_m"]), str(r["gravity"]) == "True", str(r.get("method", "")))
+
+    ours = {key(r) for r in rows}
+    kept = []
+    if Path(path).exists():
+        with open(path, newline="") as f:
+            kept = [r for r in csv.DictReader(f) if key(r) not in ours]
+    return kept + rows
+
+
 def markdown_tables(rows: list[dict]) -> str:
     """The map in the short form (:func:`regime_map_rows`, or read back from its CSV) as Markdown: per
     law and gravity flag a table of lengths (rows) by intensities (columns), each cell the verdict and,
@@ -291,5 +309,5 @@ def plot_fig8(rows, output_dir=".") -> Path:
     return path
 
 
-__all__ = ["REGIME_MAP_COLUMNS", "THRESHOLD_COLUMNS", "cell", "grid_brackets", "markdown_tables", "plot_fig6",
+__all__ = ["REGIME_MAP_COLUMNS", "THRESHOLD_COLUMNS", "cell", "grid_brackets", "markdown_tables", "merged_thresholds", "plot_fig6",
            "plot_fig8", "regime_map_rows"]

@@ -75,7 +75,7 @@ from pathlib import Path
 import numpy as np
 
 from ngslce.regime_map import (REGIME_MAP_COLUMNS, cell, grid_brackets, markdown_tables,  # noqa: F401 - cell: API
-                               plot_fig6, plot_fig8, regime_map_rows)
+                               merged_thresholds, plot_fig6, plot_fig8, regime_map_rows)
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
@@ -338,7 +338,7 @@ def main(argv=None) -> int:
                                                     for r, row in zip(regime_map_rows(rows), rows)])
     short = [{k: r[k] for k in REGIME_MAP_COLUMNS} for r in shown]  # the CSV's columns only
     print(write_csv(short, folder / "regime_map.csv"))
-    print(write_csv(grid_brackets(short), folder / "thresholds.csv"))
+    print(write_csv(merged_thresholds(folder / "thresholds.csv", grid_brackets(short)), folder / "thresholds.csv"))
     (folder / "regime_map_table.md").write_text(markdown_tables(shown))  # doc/results_paper.md includes it
     for png in [*plot_fig6(rows, args.output_dir), plot_fig8(rows, args.output_dir)]:
         print(png)

@@ -69,6 +69,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ngslce.regime_map import merged_thresholds
+
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
 SWEEP_NAME = "fig9_sweep.toml"
@@ -224,7 +226,8 @@ def threshold_rows(rows: list[dict]) -> list[dict]:
     bracket_low, bracket_high (W/m^2; no threshold where the search did not converge)."""
     return [{"law": r["law"], "length_m": r["beam_length_m"], "gravity": r["gravity"],
              "threshold_w_m2": r["threshold_w_m2"] if r["status"] == "converged" else "",
-             "bracket_low": r["bracket_low_w_m2"], "bracket_high": r["bracket_high_w_m2"]} for r in rows]
+             "bracket_low": r["bracket_low_w_m2"], "bracket_high": r["bracket_high_w_m2"],
+             "method": "bisection", "between": "", "static_above": ""} for r in rows]
 
 
 def write_csv(rows: list[dict], path) -> Path:
@@ -317,7 +320,8 @@ def main(argv=None) -> int:
     folder = DOC_DATA if mode == "full" else Path(args.output_dir)
     print(write_csv(rows, folder / "fig9_thresholds.csv"))
     # the short form; in the output folder of a shorter mode, beside the search's own thresholds.csv
-    print(write_csv(threshold_rows(rows), folder / ("thresholds.csv" if mode == "full" else "threshold_per_length.csv")))
+    short = folder / ("thresholds.csv" if mode == "full" else "threshold_per_length.csv")
+    print(write_csv(merged_thresholds(short, threshold_rows(rows)), short))  # the map's grid rows kept
     print(plot(rows, args.output_dir))
     return 0
 

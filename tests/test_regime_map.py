@@ -1,6 +1,8 @@
 """ngslce.regime_map.grid_brackets: the onset as a map's grid brackets it (doc/data/thresholds.csv)."""
 
-from ngslce.regime_map import THRESHOLD_COLUMNS, grid_brackets
+import csv
+
+from ngslce.regime_map import THRESHOLD_COLUMNS, grid_brackets, merged_thresholds
 
 
 def _row(length, intensity, verdict, gravity=False, law="paper-calibrated"):
@@ -27,6 +29,33 @@ def test_grid_brackets_from_a_map():
     ten = out[(10e-3, False)]
     assert (ten["bracket_low"], ten["bracket_high"], ten["between"]) == (6e4, "", "80000: failed")
     assert out[(15e-3, False)]["threshold_w_m2"] == 7e4
+
+
+def test_thresholds_of_the_grid_and_of_a_bisection_share_the_file(tmp_path):
+    """Each study replaces only its own rows of doc/data/thresholds.csv: (law, length, gravity, method)."""
+    grid = grid_brackets([_row(6e-3, 8e4, "static"), _row(6e-3, 1e5, "oscillating"),
+                          _row(8e-3, 8e4, "static"), _row(8e-3, 1.2e5, "oscillating")])
+    path = tmp_path / "thresholds.csv"
+
+    def write(rows):
+        keys = list(dict.fromkeys(k for r in rows for k in r))
+        with open(path, "w", newline="") as f:
+            writer = csv.DictWriter(f, keys, restval="")
+            writer.writeheader()
+            writer.writerows(rows)
+
+    write(merged_thresholds(path, grid))
+    bisection = [{"law": "paper-calibrated", "length_m": 6e-3, "gravity": False, "threshold_w_m2": 8.875e4,
+                  "bracket_low": 8.75e4, "bracket_high": 9e4, "method": "bisection"}]
+    write(merged_thresholds(path, bisection))
+    rows = merged_thresholds(path, [])
+    assert sorted((float(r["length_m"]), r["method"]) for r in rows) == [
+        (6e-3, "bisection"), (6e-3, "grid"), (8e-3, "grid")]
+    # the map written again (6 mm only) replaces its own 6 mm row and keeps the rest
+    write(merged_thresholds(path, grid_brackets([_row(6e-3, 8e4, "static"), _row(6e-3, 9e4, "complex")])))
+    rows = {(float(r["length_m"]), r["method"]): r for r in merged_thresholds(path, [])}
+    assert len(rows) == 3 and float(rows[(6e-3, "grid")]["bracket_high"]) == 9e4
+    assert float(rows[(6e-3, "bisection")]["bracket_low"]) == 8.75e4
 
 
 def test_markdown_tables_one_table_per_law_and_gravity():

@@ -106,7 +106,9 @@ def test_gravity_threshold_ci_mode(tmp_path):
         assert float(runs[0][0]) == low and runs[0][1] == "static"
     with open(tmp_path / "threshold_per_length.csv", newline="") as f:
         short = list(csv.DictReader(f))
-    assert list(short[0]) == ["law", "length_m", "gravity", "threshold_w_m2", "bracket_low", "bracket_high"]
+    # the columns first, then how the row was found (the map's grid rows share the file)
+    assert list(short[0])[:6] == ["law", "length_m", "gravity", "threshold_w_m2", "bracket_low", "bracket_high"]
+    assert all(r["method"] == "bisection" for r in short)
     assert sorted((float(r["length_m"]), r["gravity"]) for r in short) == sorted(
         (float(r["beam_length_m"]), r["gravity"]) for r in rows)
     # a threshold only where the search converged
