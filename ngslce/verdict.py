@@ -283,8 +283,8 @@ def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None =
         if n < MIN_CYCLES:
             reason = f"{n} cycles, {MIN_CYCLES} needed"
         elif fitted < MIN_CYCLES:  # envelope.fit_window left the oldest out: a faster transient
-            reason = (f"{n} cycles at {frequency:.3g} Hz, the first {first} falling faster than any "
-                      f"single-transient envelope: {fitted} after it, {MIN_CYCLES} needed")
+            reason = (f"{n} cycles at {frequency:.3g} Hz, a drop faster than any single-transient "
+                      f"envelope before the last {fitted}: {MIN_CYCLES} needed after it")
         else:
             reason = (f"{n} cycles at {frequency:.3g} Hz, envelope {label} ({100 * decay:.2g} %/cycle "
                       "now): cannot tell a limit cycle from rest yet")

@@ -260,7 +260,7 @@ def test_a_release_then_slowing_decay_is_not_static():
     # exact by construction but for the parabolas through sampled turning points (1 ms samples)
     assert v.cycles == 6 and v.amplitudes == pytest.approx(RELEASE_AMPLITUDES, rel=1e-3)
     # which way it leans is a tie here (chi^2 excesses 0.1 and 0 on the map run): not asserted
-    assert v.word == "undecided" and "6 needed" in v.reason and 0 < v.needed_time < math.inf
+    assert v.word == "undecided" and "6 needed after it" in v.reason and 0 < v.needed_time < math.inf
     period = float(np.mean(RELEASE_PERIODS))
     s = (RELEASE_MIDDLES - RELEASE_MIDDLES[-1]) / period
     assert fit_window(s, RELEASE_AMPLITUDES / np.median(RELEASE_AMPLITUDES)) == 1
