@@ -45,9 +45,15 @@
 # In "ci" the runs are too short to cycle: the low end is static, the high end undecided, and the
 # search stops there ("undecided"): the mode exercises the script, not the physics.
 #
-# **Result.** Not yet run in full: its mesh level and length of run wait for the convergence study.
+# **Result (full mode, 6 mm only, bracket 8e4-1e5 W/m^2, 2026-12-23; `--lengths 0.006 --bracket 8e4
+# 1e5`).** The 6 mm beam's onset is 87,500-90,000 W/m^2 (8,750-9,000 mW/cm^2, 2.8 %) with and without
+# gravity (doc/data/fig9_thresholds.csv): gravity moves it by less than the bracket. Just below it, at
+# 87,500, the sway decays more slowly with gravity (peak-to-peak 0.064 -> 0.043 mm from 1.0 to 1.75 s,
+# against 0.040 -> 0.015 mm without). The other lengths are not run yet.
 #
-# **Cost (measured, loaded 2-core machine, one thread per run).** ci: 8 runs of 2-6 s, ~40 s with the
+# **Cost (measured, loaded 2-core machine, one thread per run).** The 6 mm full search: 10 runs (the
+# ends, 3 midpoints per row) in 11.6 min on 2 workers, one of them beside a third heavy run.
+# ci: 8 runs of 2-6 s, ~40 s with the
 # cluster's start. Full (estimate): the 2 ends and ~5 midpoints per row, 8 rows: ~56 runs; static runs
 # reach dt_max and are cheap (minutes), cycling 6 mm runs take 5-25 min per 2 s on the default mesh, and a
 # 15 mm beam that swings widely remeshes every ~40 ms (20-60 s each before the compiled-code cache kept
