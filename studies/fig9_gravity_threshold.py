@@ -236,6 +236,20 @@ def threshold_rows(rows: list[dict]) -> list[dict]:
              "method": "bisection", "between": "", "static_above": ""} for r in rows]
 
 
+def merged_searches(path, rows: list[dict]) -> list[dict]:
+    """The rows of the CSV at ``path`` (fig9_thresholds.csv) of another (law, length, gravity), then
+    ``rows``: searches of some lengths at a time add up instead of replacing each other."""
+    def key(r):
+        return (str(r["law"]), float(r["beam_length_m"]), str(r["gravity"]) == "True")
+
+    ours = {key(r) for r in rows}
+    kept = []
+    if Path(path).exists():
+        with open(path, newline="") as f:
+            kept = [r for r in csv.DictReader(f) if key(r) not in ours]
+    return sorted(kept + rows, key=key)
+
+
 def write_csv(rows: list[dict], path) -> Path:
     """The table as CSV."""
     path = Path(path)
@@ -324,7 +338,7 @@ def main(argv=None) -> int:
         print(f"fig9_gravity_threshold: {err}", file=sys.stderr)
         return 2
     folder = DOC_DATA if mode == "full" else Path(args.output_dir)
-    print(write_csv(rows, folder / "fig9_thresholds.csv"))
+    print(write_csv(merged_searches(folder / "fig9_thresholds.csv", rows), folder / "fig9_thresholds.csv"))
     # the short form; in the output folder of a shorter mode, beside the search's own thresholds.csv
     short = folder / ("thresholds.csv" if mode == "full" else "threshold_per_length.csv")
     print(write_csv(merged_thresholds(short, threshold_rows(rows)), short))  # the map's grid rows kept

@@ -87,6 +87,23 @@ def test_regime_map_cells_say_what_the_verdict_says():
     assert scaled["set"]["solid.stretch_law.temperature_scale"] == 2.5
 
 
+def test_gravity_threshold_searches_of_some_lengths_add_up(tmp_path):
+    """A search of 8 mm written after one of 6 mm keeps the 6 mm rows of fig9_thresholds.csv; a search
+    of 6 mm again replaces them."""
+    study = load("fig9_gravity_threshold")
+    path = tmp_path / "fig9_thresholds.csv"
+
+    def row(length, gravity, threshold):
+        return {"beam_length_m": length, "gravity": gravity, "law": "paper-calibrated", "threshold_w_m2": threshold}
+
+    study.write_csv(study.merged_searches(path, [row(6e-3, False, 8.875e4), row(6e-3, True, 8.875e4)]), path)
+    study.write_csv(study.merged_searches(path, [row(8e-3, False, 1e5), row(8e-3, True, 9e4)]), path)
+    study.write_csv(study.merged_searches(path, [row(6e-3, False, 8.6e4)]), path)
+    with open(path, newline="") as f:
+        got = [(float(r["beam_length_m"]), r["gravity"], float(r["threshold_w_m2"])) for r in csv.DictReader(f)]
+    assert got == [(6e-3, "False", 8.6e4), (6e-3, "True", 8.875e4), (8e-3, "False", 1e5), (8e-3, "True", 9e4)]
+
+
 def test_gravity_threshold_ci_mode(tmp_path):
     """Fig. 9, ci: per length, with and without gravity, the bracket's ends run through the threshold
     search (static at the low end; the high end moves without a cycle in 0.02 s: undecided)."""
