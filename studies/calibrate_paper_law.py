@@ -41,9 +41,7 @@
 # study runs the shipped law itself (its cap at 120 C included) to confirm it, and `write_json()` writes
 # doc/data/calibration.json: the ladder, s*, the shipped law's frequency and its residual, the slope
 # df/ds of the qualifying runs and the change of s that moves the frequency by 1 %. The shipped law's
-# own run is then taken on the fine level to 2 s (`run_long`, `--long-only` alone): its verdict and
-# regimes go to doc/data/calibration_long.json, as the default level's Fig. 5 cell of the regime map
-# reaches its slow first-mode swings only after ~1 s.
+# run over 2 s on the fine level is `studies/fig5_fine_long.py` (doc/data/calibration_long.json).
 #
 # **Result (fixed Stokes model, 2026-12-22; doc/calibration.md has the table).** The large cycles come
 # in two kinds and neither passes through 9.5 Hz: slow ~7.9 Hz ones at s = 2.3-2.5 on the default level
@@ -109,7 +107,7 @@ TOLERANCE_CHECK = (2.4, 2.8)
 MODES = {"full": {"levels": {"default": Ladder({}, LADDER),
                              "default, tolerance 5e-4": Ladder({}, TOLERANCE_CHECK, 5e-4, fitted=False),
                              "fine": Ladder(RESOLUTION_LEVELS["fine"], FINE_LADDER)},
-                  "fit": "fine", "end_time": 1.0, "long_end_time": 2.0},
+                  "fit": "fine", "end_time": 1.0},
          "ci": {"levels": {"coarse": Ladder({"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3},
                                             (2.8, 3.6))},
                 "fit": "coarse", "end_time": 0.03}}
@@ -123,10 +121,6 @@ MEASURED_CYCLES = 3
 
 #: the results file of the shipped law's own run (kind = "paper-calibrated")
 CONFIRMATION = "paper-calibrated"
-#: the shipped law's run on the fitting level to the mode's "long_end_time" (2 s in full mode): the
-#: default level's Fig. 5 cell of the regime map settles into slow first-mode swings only after ~1 s,
-#: beyond the ladder's 1 s records, so whether the fine level does too is what this run asks
-LONG_RUN = "paper-calibrated_long"
 
 
 def run_name(scale: float | None) -> str:
@@ -160,21 +154,6 @@ def _status(path: Path) -> str | None:
 def results_path(output_dir, level: str, scale: float | None) -> Path:
     """Where a run's results file is: ``output_dir/level/scale<s>.h5`` (None: the shipped law's)."""
     return Path(output_dir) / level.replace(", ", "_").replace(" ", "") / f"{run_name(scale)}.h5"
-
-
-def long_scene(mode="full"):
-    """The shipped law's scene on the fitting level to the mode's ``long_end_time`` (None: no such run)."""
-    m = MODES[mode]
-    if m.get("long_end_time") is None:
-        return None
-    s = shipped_scene(mode)
-    # the level named in the scene as well (its values are set already): the run says what it is
-    mesh = dataclasses.replace(s.mesh, level=m["fit"]) if m["fit"] in RESOLUTION_LEVELS else s.mesh
-    return s.replace(name=LONG_RUN, mesh=mesh, analysis=dataclasses.replace(s.analysis, end_time=m["long_end_time"]))
-
-
-def long_results_path(output_dir, mode="full") -> Path:
-    return results_path(output_dir, MODES[mode]["fit"], None).with_name(f"{LONG_RUN}.h5")
 
 
 def _run_one(args) -> str:
@@ -302,7 +281,6 @@ def run(mode="full", output_dir=".", jobs: int = 1) -> dict:
     if fitted is not None:
         if calibrated_scale(fitted) == PAPER_CALIBRATED_SCALE:
             _run_one((None, m["fit"], mode, str(output_dir)))
-            run_long(output_dir, mode)
         else:
             print(f"the ladder fits s* = {calibrated_scale(fitted):g}; ngslce.materials ships "
                   f"PAPER_CALIBRATED_SCALE = {PAPER_CALIBRATED_SCALE:g}: set it to s*, then run again to "
@@ -358,39 +336,6 @@ def results(output_dir=".", mode="full") -> dict:
     return out
 
 
-def run_long(output_dir=".", mode="full") -> Path | None:
-    """Run (or resume, or keep) the shipped law's long run; its results file, None in a mode without."""
-    from ngslce.sweep import run_or_resume
-
-    if long_scene(mode) is None:
-        return None
-    path = long_results_path(output_dir, mode)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    run_or_resume(long_scene(mode), path, anew_if_other=True)
-    return path
-
-
-def long_run(path: Path) -> dict | None:
-    """The long run's verdict (ngslce.summary: the last regime's word, frequency, amplitude, mode, and
-    every regime of the record) and its large cycles after the release as :func:`measure` reads them;
-    None without the file. Its law is read from the file's own scene."""
-    from ngslce.io import read_results
-    from ngslce.scene import loads_scene
-    from ngslce.summary import summarize
-
-    if not Path(path).exists():
-        return None
-    law = loads_scene(read_results(path)["scene"]).solid.stretch_law
-    row = summarize(path).as_row()
-    keep = ("verdict", "reason", "frequency_hz", "amplitude_mm", "mode", "mode_share", "cycles", "envelope",
-            "a_inf_mm", "a_inf_sigma_mm", "needed_time_s", "end_time_s")
-    out = {"law": law.kind, "scale": law.temperature_scale, **{k: row[k] for k in keep},
-           "regime_split": [x for x in row["regime_split"].split("; ") if x], "first_cycles": measure(path)}
-    if not math.isfinite(out["mode"]):  # no mode fitted (too few snapshots in the regime)
-        out.update(mode=None, mode_share=None)
-    return out
-
-
 def write_json(output_dir=".", mode="full", path=None) -> Path:
     """doc/data/calibration.json and, beside it, calibration_table.md (doc/calibration.md includes it)."""
     path = Path(path) if path is not None else DOC_DATA / "calibration.json"
@@ -437,29 +382,6 @@ def markdown_table(r: dict) -> str:
                          f"{r['residual_hz']:+.3f} Hz ({100 * r['residual_hz'] / r['target_frequency_hz']:+.2f} %) "
                          f"against the paper's {r['target_frequency_hz']:g} Hz.")
     return "\n".join(lines) + "\n"
-
-
-def long_table(long: dict, level: str) -> str:
-    """The long run's verdict and regimes, as Markdown (doc/calibration.md includes it)."""
-    lines = [f"The {long['law']} law (s = {long['scale']:g}) over {long['end_time_s']:.3g} s on the {level} "
-             f"level ({long['first_cycles']['dofs']} dofs, {long['first_cycles']['wall_s']:.0f} s): verdict "
-             f"**{long['verdict']}** -- {long['reason']}; last regime {long['cycles']} cycles at "
-             f"{long['frequency_hz']:.3f} Hz, {long['amplitude_mm']:.3f} mm, mode {_mode(long) or '-'}. "
-             f"Large cycles after the release: {long['first_cycles']['measured'] or 'none'}. Regimes:", ""]
-    return "\n".join(lines + [f"- {x}" for x in long["regime_split"]]) + "\n"
-
-
-def write_long_json(output_dir=".", mode="full", path=None) -> Path | None:
-    """doc/data/calibration_long.json and calibration_long_table.md from the long run's file (None
-    without it)."""
-    long = long_run(long_results_path(output_dir, mode))
-    if long is None:
-        return None
-    path = Path(path) if path is not None else DOC_DATA / "calibration_long.json"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({"level": MODES[mode]["fit"], **long}, indent=1, default=_plain) + "\n")
-    path.with_name(path.stem + "_table.md").write_text(long_table(long, MODES[mode]["fit"]))
-    return path
 
 
 def _mode(x: dict) -> str:
@@ -511,15 +433,9 @@ if __name__ == "__main__":
     parser.add_argument("--ci", action="store_true")
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("-o", "--output-dir", default="calibration_runs")
-    parser.add_argument("--long-only", action="store_true",
-                        help="only the shipped law's long run (full mode: 2 s on the fine level)")
     args = parser.parse_args()
     mode = "ci" if args.ci else "full"
-    if args.long_only:
-        run_long(args.output_dir, mode)
-        print(write_long_json(args.output_dir, mode))
-        raise SystemExit(0)
     print(json.dumps(run(mode, args.output_dir, args.jobs), indent=1, default=_plain))
     if mode == "full":
-        print(write_json(args.output_dir, mode), write_long_json(args.output_dir, mode))
+        print(write_json(args.output_dir, mode))
     print(plot(args.output_dir, mode, path=DOC_FIGURE if mode == "full" else None))

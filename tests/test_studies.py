@@ -206,20 +206,6 @@ def test_calibration_study_ci_mode_and_its_fit(tmp_path):
     assert "| coarse | korpas-fit, scaled | 2.8 |" in cal.markdown_table(out)
     assert out["fits"] == {"coarse": None} and (tmp_path / "coarse" / "scale2.8.h5").exists()
     assert cal.plot(tmp_path, "ci").exists()
-    assert cal.long_scene("ci") is None and cal.write_long_json(tmp_path, "ci") is None  # none in CI mode
-    # the long run's report, read from a results file (the 2.8 run's here): law and scale from the
-    # file's own scene, the verdict's regimes
-    import shutil
-
-    shutil.copy(tmp_path / "coarse" / "scale2.8.h5", cal.long_results_path(tmp_path, "ci"))
-    written = cal.write_long_json(tmp_path, "ci", path=tmp_path / "calibration_long.json")
-    long = json.loads(written.read_text())
-    assert (long["law"], long["scale"]) == ("korpas-fit", 2.8) and long["end_time_s"] == pytest.approx(0.03)
-    assert long["verdict"] in ("static", "undecided") and long["regime_split"]
-    assert "The korpas-fit law (s = 2.8) over 0.03 s on the coarse level" in written.with_name(
-        "calibration_long_table.md").read_text()
-    assert cal.long_scene("full").analysis.end_time == 2.0
-    assert cal.long_scene("full").solid.stretch_law.kind == "paper-calibrated"
     reached = cal.fit([(2.8, 8.4), (3.0, 8.8), (3.4, 9.6)])
     assert reached["reached"] and reached["bracket"] == [3.0, 3.4]
     assert reached["scale"] == pytest.approx(3.0 + 0.7 / 2.0)  # 8.8 Hz + 2 Hz per unit of s
@@ -230,6 +216,23 @@ def test_calibration_study_ci_mode_and_its_fit(tmp_path):
     # none at 2.6, 11.2 Hz at 2.8): the closest oscillating run, without a slope
     gap = cal.fit([(2.4, 7.9), (2.6, None), (2.8, 11.2)])
     assert not gap["reached"] and gap["scale"] == 2.4 and gap["slope_hz_per_unit_scale"] is None
+
+
+def test_fig5_fine_long_study_ci_mode(tmp_path):
+    """The long Fig. 5 run's study in CI mode (0.03 s, coarse mesh): its run, and its report read from
+    the results file alone -- the law from the file's own scene, the verdict's regimes. Full mode is
+    the fine level to 2 s with the shipped law."""
+    study = load("fig5_fine_long")
+    path = study.run("ci", tmp_path)
+    written = study.write_json(tmp_path, "ci", path=tmp_path / "long.json")
+    r = json.loads(written.read_text())
+    assert path.exists() and (r["law"], r["scale"]) == ("paper-calibrated", 1.0)
+    assert r["end_time_s"] == pytest.approx(0.03) and r["verdict"] in ("static", "undecided")
+    assert r["regime_split"] and r["dofs"] > 0
+    assert "The paper-calibrated law (s = 1) over 0.03 s on the coarse level" in written.with_name(
+        "long_table.md").read_text()
+    full = study.scene("full")
+    assert full.mesh.level == "fine" and full.analysis.end_time == 2.0 and full.solver.threads == 1
 
 
 def test_remesh_transfer_study_ci_mode():

@@ -1,0 +1,143 @@
+# ---
+# jupyter:
+#   jupytext:
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+# ---
+
+# %% [markdown]
+# # Fig. 5 on the fine level for 2 s: does the long-time motion survive refinement?
+#
+# **What it shows.** The paper's Fig. 5 scene (`studies/scenes/fig5.toml`: L = 6 mm, 18,000 mW/cm^2,
+# the shipped `paper-calibrated` law) run for 2 s on the fine level, its verdict and every regime of
+# its record. The calibration (`studies/calibrate_paper_law.py`) reads the large cycles after the
+# release in 1 s runs; the regime map's Fig. 5 cell (default level) reaches slow first-mode swings
+# only after ~1 s, so whether the fine level reaches them too is what this run asks.
+#
+# **How.** `run()` runs the scene on the fine level (one thread; the level named in the scene) into
+# `OUTPUT_DIR/fig5_fine_long.h5`, going on from its checkpoint when killed, keeping a finished file.
+# `summary()` reads only the results file: the verdict (`ngslce.summary.summarize`), its regimes and
+# the large cycles after the release (`ngslce.cycles.large_cycles_after`, as the calibration measures
+# them); `write_json()` writes doc/data/calibration_long.json and calibration_long_table.md
+# (doc/calibration.md includes the table). "ci": 0.03 s on a coarse mesh, which exercises the script.
+#
+# **Result (2026-12-23).** The fine level does not reach the default level's slow 8.1 Hz swings:
+# after the release and three large cycles at 11.1 Hz it stays in the small fast motion at the
+# shadow's edge for the whole 2 s (29.7 Hz, then 40-45 and 79-92 Hz spells, 0.2-0.46 mm, mode 2);
+# verdict undecided (its last spell is one cycle). doc/calibration.md.
+#
+# **Cost (measured).** Fine level (26.3k dofs), one thread: 3631 s for the 2 s beside two other
+# single-threaded runs on the 2 cores; ci ~30 s. Run: `python studies/fig5_fine_long.py [--ci] [-o DIR]`.
+
+# %%
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+from pathlib import Path
+
+from ngslce.resolution import RESOLUTION_LEVELS
+
+SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
+DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
+NAME = "fig5_fine_long"
+MEASURED_CYCLES = 3  # large cycles after the release, as studies/calibrate_paper_law.py measures them
+MODES = {"full": {"level": "fine", "mesh": RESOLUTION_LEVELS["fine"], "end_time": 2.0},
+         "ci": {"level": None, "mesh": {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3},
+                "end_time": 0.03}}
+
+
+def scene(mode="full"):
+    """The Fig. 5 scene (its shipped law) on the mode's mesh, one thread, to the mode's end time."""
+    from ngslce.scene import load_scene
+
+    m = MODES[mode]
+    s = load_scene(SCENE)
+    return s.replace(name=NAME, mesh=dataclasses.replace(s.mesh, **m["mesh"], level=m["level"]),
+                     analysis=dataclasses.replace(s.analysis, end_time=m["end_time"]),
+                     solver=dataclasses.replace(s.solver, threads=1),
+                     output=dataclasses.replace(s.output, png=False))
+
+
+def results_path(output_dir=".") -> Path:
+    return Path(output_dir) / f"{NAME}.h5"
+
+
+def run(mode="full", output_dir=".") -> Path:
+    """Run (or resume, or keep) the long run; returns its results file."""
+    from ngslce.sweep import run_or_resume
+
+    path = results_path(output_dir)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    run_or_resume(scene(mode), path, anew_if_other=True)
+    return path
+
+
+# %%
+def summary(path) -> dict:
+    """The run's law (from the file's own scene), verdict, regimes and large cycles after the release."""
+    from ngslce.cycles import large_cycles_after
+    from ngslce.io import read_results
+    from ngslce.scene import loads_scene
+    from ngslce.summary import judge_series, summarize
+
+    res = read_results(path)
+    law = loads_scene(res["scene"]).solid.stretch_law
+    judged = summarize(path)
+    row = judged.as_row()
+    keep = ("verdict", "reason", "frequency_hz", "amplitude_mm", "mode", "mode_share", "cycles", "envelope",
+            "a_inf_mm", "a_inf_sigma_mm", "needed_time_s", "end_time_s")
+    out = {"law": law.kind, "scale": law.temperature_scale, "dofs": int(res["model"]["attrs"]["dofs"]),
+           "wall_s": float(res["model"]["attrs"].get("wall_time_s", sum(res["timeseries"]["wall_time"]))),
+           **{k: row[k] for k in keep}, "regime_split": [x for x in row["regime_split"].split("; ") if x],
+           "large_cycles": ""}
+    if not math.isfinite(out["mode"]):  # no mode fitted (too few snapshots in the regime)
+        out.update(mode=None, mode_share=None)
+    # the large cycles as the calibration measures them: along the direction of the whole record's motion
+    ts = res["timeseries"]
+    verdict = judge_series(ts["time"], ts["tip_displacement"], ts.get("absorbed_power"),
+                           float(res["mesh"]["beam_x2"][-1]), discard_fraction=0.0)
+    first = next((r for r in verdict.regimes if r.kind == "cycles"), None)
+    if first is not None:
+        large = large_cycles_after(verdict.record_cycles, first.first, MEASURED_CYCLES)
+        if large is not None:
+            out["large_cycles"] = (f"{len(large)} cycles {large.start[0]:.3f}-{large.end[-1]:.3f} s "
+                                   f"({1 / large.period.mean():.3g} Hz, {1e3 * large.amplitude.mean():.3g} mm)")
+    return out
+
+
+def table(r: dict, level: str) -> str:
+    """The run's verdict and regimes as Markdown."""
+    mode = "-" if r["mode"] is None else f"{r['mode']} ({r['mode_share']:.2f})"
+    lines = [f"The {r['law']} law (s = {r['scale']:g}) over {r['end_time_s']:.3g} s on the {level} level "
+             f"({r['dofs']} dofs, {r['wall_s']:.0f} s): verdict **{r['verdict']}** -- {r['reason']}; last "
+             f"regime {r['cycles']} cycles at {r['frequency_hz']:.3f} Hz, {r['amplitude_mm']:.3f} mm, mode "
+             f"{mode}. Large cycles after the release: {r['large_cycles'] or 'none'}. Regimes:", ""]
+    return "\n".join(lines + [f"- {x}" for x in r["regime_split"]]) + "\n"
+
+
+def write_json(output_dir=".", mode="full", path=None) -> Path:
+    """doc/data/calibration_long.json and, beside it, calibration_long_table.md."""
+    r = summary(results_path(output_dir))
+    level = MODES[mode]["level"] or "coarse"
+    path = Path(path) if path is not None else DOC_DATA / "calibration_long.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"source": "studies/fig5_fine_long.py", "level": level, **r}, indent=1,
+                               default=lambda v: None if isinstance(v, float) and not math.isfinite(v) else str(v))
+                    + "\n")
+    path.with_name(path.stem + "_table.md").write_text(table(r, level))
+    return path
+
+
+# %%
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description="the Fig. 5 scene on the fine level for 2 s")
+    parser.add_argument("--ci", action="store_true")
+    parser.add_argument("-o", "--output-dir", default="fig5_fine_long_runs")
+    args = parser.parse_args()
+    mode = "ci" if args.ci else "full"
+    run(mode, args.output_dir)
+    print(write_json(args.output_dir, mode, path=None if mode == "full" else Path(args.output_dir) / "long.json"))
