@@ -45,14 +45,16 @@
 # In "ci" the runs are too short to cycle: the low end is static, the high end undecided, and the
 # search stops there ("undecided"): the mode exercises the script, not the physics.
 #
-# **Result (full mode, 6 mm only, bracket 8e4-1e5 W/m^2, 2026-12-23; `--lengths 0.006 --bracket 8e4
-# 1e5`).** The 6 mm beam's onset is 87,500-90,000 W/m^2 (8,750-9,000 mW/cm^2, 2.8 %) with and without
-# gravity (doc/data/fig9_thresholds.csv): gravity moves it by less than the bracket. Just below it, at
-# 87,500, the sway decays more slowly with gravity (peak-to-peak 0.064 -> 0.043 mm from 1.0 to 1.75 s,
-# against 0.040 -> 0.015 mm without). The other lengths are not run yet.
+# **Result (full mode, 6 and 8 mm, 2026-12-23; `--lengths 0.006 --bracket 8e4 1e5` and `--lengths
+# 0.008 --bracket 8e4 1.2e5`, doc/data/fig9_thresholds.csv).** Onsets 87,500-90,000 W/m^2 at 6 mm and
+# 97,500-100,000 at 8 mm (8,750-9,000 and 9,750-10,000 mW/cm^2), each the same with and without
+# gravity: gravity moves them by less than the 2.5-2.8 % brackets. Just above each onset a small edge
+# oscillation (6 mm: 24.8 Hz, mode 2, growing; 8 mm: 38.4 Hz, mode 3, 0.06-0.07 mm); just below it a
+# sway that dies out, more slowly with gravity (6 mm at 87,500: peak-to-peak 0.043 against 0.015 mm at
+# 1.5-1.75 s). 10 and 15 mm are not run yet.
 #
-# **Cost (measured, loaded 2-core machine, one thread per run).** The 6 mm full search: 10 runs (the
-# ends, 3 midpoints per row) in 11.6 min on 2 workers, one of them beside a third heavy run.
+# **Cost (measured, loaded 2-core machine, one thread per run).** Full searches: 6 mm, 10 runs (the
+# ends, 3 midpoints per row) in 11.6 min on 2 workers beside a third heavy run; 8 mm, 12 runs in 22 min.
 # ci: 8 runs of 2-6 s, ~40 s with the
 # cluster's start. Full (estimate): the 2 ends and ~5 midpoints per row, 8 rows: ~56 runs; static runs
 # reach dt_max and are cheap (minutes), cycling 6 mm runs take 5-25 min per 2 s on the default mesh, and a
