@@ -75,15 +75,12 @@ def grid_brackets(rows: list[dict]) -> list[dict]:
     return out
 
 
-def merged_thresholds(path, rows: list[dict]) -> list[dict]:
-    """The CSV's rows at ``path`` (doc/data/thresholds.csv) whose (law, length, gravity, method) is not
-    among ``rows``, then ``rows``: the grid brackets of the map (method "grid") and the bisections of
-    the Fig. 9 search ("bisection") share the file, each study replacing only its own rows."""
+def merged_rows(path, rows: list[dict], key) -> list[dict]:
+    """The rows of the CSV at ``path`` whose ``key(row)`` is not among those of ``rows``, then ``rows``:
+    tables that several runs of a study (or several studies) write piece by piece, each replacing only
+    its own rows. ``key`` must give equal keys for a row and the same row read back as strings."""
     import csv
     from pathlib import Path
-
-    def key(r):
-        return (str(r["law"]), float(r["length_m"]), str(r["gravity"]) == "True", str(r.get("method", "")))
 
     ours = {key(r) for r in rows}
     kept = []
@@ -91,6 +88,13 @@ def merged_thresholds(path, rows: list[dict]) -> list[dict]:
         with open(path, newline="") as f:
             kept = [r for r in csv.DictReader(f) if key(r) not in ours]
     return kept + rows
+
+
+def merged_thresholds(path, rows: list[dict]) -> list[dict]:
+    """:func:`merged_rows` of doc/data/thresholds.csv by (law, length, gravity, method): the grid
+    brackets of the map (method "grid") and the bisections of the Fig. 9 search ("bisection") share it."""
+    return merged_rows(path, rows, lambda r: (str(r["law"]), float(r["length_m"]), str(r["gravity"]) == "True",
+                                              str(r.get("method", ""))))
 
 
 def markdown_tables(rows: list[dict]) -> str:
@@ -309,5 +313,5 @@ def plot_fig8(rows, output_dir=".") -> Path:
     return path
 
 
-__all__ = ["REGIME_MAP_COLUMNS", "THRESHOLD_COLUMNS", "cell", "grid_brackets", "markdown_tables", "merged_thresholds", "plot_fig6",
+__all__ = ["REGIME_MAP_COLUMNS", "THRESHOLD_COLUMNS", "cell", "grid_brackets", "markdown_tables", "merged_rows", "merged_thresholds", "plot_fig6",
            "plot_fig8", "regime_map_rows"]

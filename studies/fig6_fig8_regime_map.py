@@ -75,7 +75,7 @@ from pathlib import Path
 import numpy as np
 
 from ngslce.regime_map import (REGIME_MAP_COLUMNS, cell, grid_brackets, markdown_tables,  # noqa: F401 - cell: API
-                               merged_thresholds, plot_fig6, plot_fig8, regime_map_rows)
+                               merged_rows, merged_thresholds, plot_fig6, plot_fig8, regime_map_rows)
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
@@ -279,15 +279,10 @@ def _has_series(path: Path) -> bool:
         return "timeseries/time" in f and len(f["timeseries/time"]) > 1
 
 
-def merged_rows(path, rows: list[dict]) -> list[dict]:
+def merged_map_rows(path, rows: list[dict]) -> list[dict]:
     """``rows`` (short form) and the rows of the CSV at ``path`` of another law or gravity flag: the maps
     with and without gravity, or of both laws, share doc/data/regime_map.csv."""
-    kept = []
-    if Path(path).exists():
-        ours = {(r["law"], str(r["gravity"])) for r in rows}
-        with open(path, newline="") as f:
-            kept = [r for r in csv.DictReader(f) if (r["law"], r["gravity"]) not in ours]
-    return kept + rows
+    return merged_rows(path, rows, lambda r: (str(r["law"]), str(r["gravity"]) == "True"))
 
 
 def write_csv(rows: list[dict], path) -> Path:
@@ -334,7 +329,7 @@ def main(argv=None) -> int:
     rows = tables(sweeps, args.output_dir)
     folder = DOC_DATA if mode == "full" else Path(args.output_dir)
     print(write_csv(rows, folder / f"fig8_regime_map{'_gravity' if args.gravity else ''}.csv"))
-    shown = merged_rows(folder / "regime_map.csv", [{**r, "longest_regime": row.get("longest_regime", "")}
+    shown = merged_map_rows(folder / "regime_map.csv", [{**r, "longest_regime": row.get("longest_regime", "")}
                                                     for r, row in zip(regime_map_rows(rows), rows)])
     short = [{k: r[k] for k in REGIME_MAP_COLUMNS} for r in shown]  # the CSV's columns only
     print(write_csv(short, folder / "regime_map.csv"))

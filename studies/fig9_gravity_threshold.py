@@ -77,7 +77,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ngslce.regime_map import merged_thresholds
+from ngslce.regime_map import merged_rows, merged_thresholds
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
@@ -240,16 +240,11 @@ def threshold_rows(rows: list[dict]) -> list[dict]:
 
 def merged_searches(path, rows: list[dict]) -> list[dict]:
     """The rows of the CSV at ``path`` (fig9_thresholds.csv) of another (law, length, gravity), then
-    ``rows``: searches of some lengths at a time add up instead of replacing each other."""
+    ``rows``, in that order: searches of some lengths at a time add up instead of replacing each other."""
     def key(r):
         return (str(r["law"]), float(r["beam_length_m"]), str(r["gravity"]) == "True")
 
-    ours = {key(r) for r in rows}
-    kept = []
-    if Path(path).exists():
-        with open(path, newline="") as f:
-            kept = [r for r in csv.DictReader(f) if key(r) not in ours]
-    return sorted(kept + rows, key=key)
+    return sorted(merged_rows(path, rows, key), key=key)
 
 
 def write_csv(rows: list[dict], path) -> Path:
