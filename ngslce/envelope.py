@@ -275,9 +275,10 @@ def fit_window(s, amplitude) -> int:
         two_rate = chi2(k, ("two-rate",))
         return chi2(k) - two_rate > DECISION_SIGMAS ** 2 * max(1.0, two_rate / (n - k - 4))
 
-    if worse_than_two_rate(first):
-        while n - first > 5 and worse_than_two_rate(first):
-            first += 1
+    dropped = False
+    while n - first > 5 and worse_than_two_rate(first):
+        first, dropped = first + 1, True
+    if dropped:
         return first
     current = chi2(first)
     while first > max(n - MAX_FIT_CYCLES, 0):
