@@ -80,7 +80,6 @@ def merged_rows(path, rows: list[dict], key) -> list[dict]:
     tables that several runs of a study (or several studies) write piece by piece, each replacing only
     its own rows. ``key`` must give equal keys for a row and the same row read back as strings."""
     import csv
-    from pathlib import Path
 
     ours = {key(r) for r in rows}
     kept = []
@@ -313,5 +312,5 @@ def plot_fig8(rows, output_dir=".") -> Path:
     return path
 
 
-__all__ = ["REGIME_MAP_COLUMNS", "THRESHOLD_COLUMNS", "cell", "grid_brackets", "markdown_tables", "merged_rows", "merged_thresholds", "plot_fig6",
-           "plot_fig8", "regime_map_rows"]
+__all__ = ["REGIME_MAP_COLUMNS", "THRESHOLD_COLUMNS", "cell", "grid_brackets", "markdown_tables", "merged_rows",
+           "merged_thresholds", "plot_fig6", "plot_fig8", "regime_map_rows"]

@@ -148,7 +148,22 @@ def summarize(path, discard_fraction: float = 0.25) -> RunSummary:
                       judged.secondary_frequency, mode, share, float(t[-1]), judged)
 
 
-__all__ = ["RunSummary", "centre_line_angles", "judge_series", "regime_mode", "summarize"]
+def release_cycles(res: dict, count: int):
+    """The verdict on a run read by :func:`ngslce.io.read_results`, judged along the direction of the
+    whole record's motion (the first cycles are what is measured), its first cycling regime, and the
+    ``count`` large cycles in a row after that regime's first cycle (the release from the initial
+    bend; :func:`ngslce.cycles.large_cycles_after`). The regime and the cycles are None where missing."""
+    from .cycles import large_cycles_after
+
+    ts = res["timeseries"]
+    judged = judge_series(ts["time"], ts["tip_displacement"], ts.get("absorbed_power"),
+                          float(res["mesh"]["beam_x2"][-1]), discard_fraction=0.0)
+    first = next((r for r in judged.regimes if r.kind == "cycles"), None)
+    large = None if first is None else large_cycles_after(judged.record_cycles, first.first, count)
+    return judged, first, large
+
+
+__all__ = ["RunSummary", "centre_line_angles", "judge_series", "regime_mode", "release_cycles", "summarize"]
 
 
 def _same_state(a: dict, b: dict, frequency_tolerance: float) -> bool:

@@ -66,7 +66,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import NamedTuple
 
-from ngslce.cycles import Regime, large_cycles_after
+from ngslce.cycles import Regime
 from ngslce.resolution import RESOLUTION_LEVELS
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
@@ -185,7 +185,7 @@ def measure(path: Path) -> dict:
     period depended on where the verdict split a drifting sequence (doc/accuracy_cost.md).
     """
     from ngslce.io import read_results
-    from ngslce.summary import judge_series, regime_mode
+    from ngslce.summary import regime_mode, release_cycles
 
     res = read_results(path)
     ts = res["timeseries"]
@@ -193,15 +193,11 @@ def measure(path: Path) -> dict:
            "wall_s": float(res["model"]["attrs"].get("wall_time_s", sum(ts["wall_time"]))),
            "frequency_hz": None, "amplitude_mm": None, "cycles": 0, "shadowed": 0, "mode": None, "mode_share": None,
            "regime": "", "measured": "", "cycle_periods_ms": [], "qualifies": False, "regimes": []}
-    # the direction of motion from the whole record (the first cycles are what is measured)
-    judged = judge_series(ts["time"], ts["tip_displacement"], ts.get("absorbed_power"),
-                          float(res["mesh"]["beam_x2"][-1]), discard_fraction=0.0)
+    judged, first, measured = release_cycles(res, MEASURED_CYCLES)
     out["regimes"] = [r.describe() for r in judged.regimes]
-    first = next((r for r in judged.regimes if r.kind == "cycles"), None)
     if first is None:
         return out
     out.update(cycles=int(first.cycles), shadowed=int(first.shadowed), regime=first.describe())
-    measured = large_cycles_after(judged.record_cycles, first.first, MEASURED_CYCLES)
     if measured is None:
         return out
     period = measured.period

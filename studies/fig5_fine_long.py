@@ -79,15 +79,13 @@ def run(mode="full", output_dir=".") -> Path:
 # %%
 def summary(path) -> dict:
     """The run's law (from the file's own scene), verdict, regimes and large cycles after the release."""
-    from ngslce.cycles import large_cycles_after
     from ngslce.io import read_results
     from ngslce.scene import loads_scene
-    from ngslce.summary import judge_series, summarize
+    from ngslce.summary import release_cycles, summarize
 
     res = read_results(path)
     law = loads_scene(res["scene"]).solid.stretch_law
-    judged = summarize(path)
-    row = judged.as_row()
+    row = summarize(path).as_row()
     keep = ("verdict", "reason", "frequency_hz", "amplitude_mm", "mode", "mode_share", "cycles", "envelope",
             "a_inf_mm", "a_inf_sigma_mm", "needed_time_s", "end_time_s")
     out = {"law": law.kind, "scale": law.temperature_scale, "dofs": int(res["model"]["attrs"]["dofs"]),
@@ -96,16 +94,10 @@ def summary(path) -> dict:
            "large_cycles": ""}
     if not math.isfinite(out["mode"]):  # no mode fitted (too few snapshots in the regime)
         out.update(mode=None, mode_share=None)
-    # the large cycles as the calibration measures them: along the direction of the whole record's motion
-    ts = res["timeseries"]
-    verdict = judge_series(ts["time"], ts["tip_displacement"], ts.get("absorbed_power"),
-                           float(res["mesh"]["beam_x2"][-1]), discard_fraction=0.0)
-    first = next((r for r in verdict.regimes if r.kind == "cycles"), None)
-    if first is not None:
-        large = large_cycles_after(verdict.record_cycles, first.first, MEASURED_CYCLES)
-        if large is not None:
-            out["large_cycles"] = (f"{len(large)} cycles {large.start[0]:.3f}-{large.end[-1]:.3f} s "
-                                   f"({1 / large.period.mean():.3g} Hz, {1e3 * large.amplitude.mean():.3g} mm)")
+    large = release_cycles(res, MEASURED_CYCLES)[2]  # as the calibration measures them
+    if large is not None:
+        out["large_cycles"] = (f"{len(large)} cycles {large.start[0]:.3f}-{large.end[-1]:.3f} s "
+                               f"({1 / large.period.mean():.3g} Hz, {1e3 * large.amplitude.mean():.3g} mm)")
     return out
 
 
