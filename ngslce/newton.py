@@ -105,6 +105,10 @@ class NewtonStats:
     krylov_steps: int = 0
     krylov_iterations: int = 0
     krylov_failures: int = 0
+    #: the two operations of a step's floor, counted (GMRES iterations included: one of each), so that
+    #: their average cost within a run is time_residual / residual_evaluations etc.
+    residual_evaluations: int = 0
+    back_substitutions: int = 0
 
 
 class NewtonFailure(RuntimeError):
@@ -197,6 +201,7 @@ class NewtonSolver:
         self.form.Apply(vec, out)
         out.data = self.projector * out
         stats.time_residual += time.perf_counter() - t0
+        stats.residual_evaluations += 1
         return ng.Norm(out)
 
     def _refresh(self, vec, stats) -> None:
@@ -293,6 +298,7 @@ class NewtonSolver:
             t0 = time.perf_counter()
             du.data = self.inverse * res
             stats.time_solve += time.perf_counter() - t0
+            stats.back_substitutions += 1
             krylov_iterations = self._krylov_step(u, res, du, stats) if krylov_active and not fresh else 0
             if krylov_iterations < 0:  # GMRES missed its accuracy: refactorise at u
                 self._refresh(u, stats)
@@ -302,6 +308,7 @@ class NewtonSolver:
                 t0 = time.perf_counter()
                 du.data = self.inverse * res
                 stats.time_solve += time.perf_counter() - t0
+                stats.back_substitutions += 1
             if ranges:
                 size = self._weighted(du, ranges)
                 theta = rate.estimate(size)
@@ -387,6 +394,8 @@ class NewtonSolver:
         stats.time_residual += krylov.time_residual - residual0
         stats.time_solve += krylov.time_solve - solve0
         stats.krylov_iterations += krylov.iterations
+        stats.residual_evaluations += krylov.iterations  # one matrix-free product each
+        stats.back_substitutions += krylov.iterations  # one preconditioning each
         if not ok:
             stats.krylov_failures += 1
             return -1
@@ -400,5 +409,7 @@ class NewtonSolver:
         t.krylov_steps += stats.krylov_steps
         t.krylov_iterations += stats.krylov_iterations
         t.krylov_failures += stats.krylov_failures
+        t.residual_evaluations += stats.residual_evaluations
+        t.back_substitutions += stats.back_substitutions
         for name in ("time_residual", "time_assembly", "time_factorization", "time_solve"):
             setattr(t, name, getattr(t, name) + getattr(stats, name))

@@ -65,3 +65,26 @@ def test_oscillation_cost_splits_work_by_step_size_changes():
     assert module.dt_change_accounting(work) == {
         "steps": 6, "dt_changes": 2, "krylov_on_new_dt": 8, "krylov_other": 1,
         "factorizations_after_new_dt": 1, "factorizations_other": 0}
+
+
+def test_speed_targets_table_says_which_target_is_met():
+    spec = importlib.util.spec_from_file_location("speed_targets", STUDIES / "benchmarks" / "speed_targets.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    load = {"commit": "abcdef123456", "load_average_start_end": [0.1, 1.2]}
+    oscillation = {"records": [
+        # 100 s over 1000 steps of a 20 ms floor: 5x (goal <= 4x: not met); 50 rejected: 5 % (met)
+        {"level": "quick", "config": "shipped", "wall": 100.0, "steps": 1000, "floor": 0.02, "rejected": 50,
+         "frequency": 10.02, **load},
+        {"level": "quick", "config": "before", "wall": 300.0, "steps": 1000, "floor": 0.02, "rejected": 50,
+         "frequency": 10.0, **load}]}  # frequency change 0.2 % (met)
+    fsi = {"ratio": 41.0, "step_over_floor": 3.0, "ratio_without_first_step": 60.0,
+           "step_over_floor_without_first_step": 2.0, **load}
+    rows = {row.split(" | ")[0].lstrip("| "): row for row in module.table_rows(module.measured_values(oscillation, fsi))}
+    assert "| 5 x | no |" in rows["oscillating step / its in-run floor, quick mesh, whole 2 s run"]
+    assert "| yes |" in rows["rejected steps, % of accepted (quick)"]
+    assert "| 0.2 % | yes |" in rows["second-half frequency, shipped vs before (%)"]
+    assert "| 41 x | yes |" in rows["fsi_step: plain / ngslce, 10 steps incl. the first"]
+    assert "not measured" in rows["wall of the 2 s oscillating run, default mesh (s)"]
+    assert "abcdef12, load 0.1-1.2" in rows["fsi_step: ngslce step / floor, incl. the first"]
+    assert "| 2 x | yes |" in rows["fsi_step: ngslce step / floor, without the first step"]
