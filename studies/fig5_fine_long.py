@@ -28,7 +28,9 @@
 # verdict undecided (its last spell is one cycle). doc/calibration.md.
 #
 # **Cost (measured).** Fine level (26.3k dofs), one thread: 3631 s for the 2 s beside two other
-# single-threaded runs on the 2 cores; ci ~30 s. Run: `python studies/fig5_fine_long.py [--ci] [-o DIR]`.
+# single-threaded runs on the 2 cores; ci ~30 s. Run: `python studies/fig5_fine_long.py [--ci] [--length M]
+# [-o DIR]`; `--length 0.008` runs the same scene with an 8 mm beam (the regime map's 8 mm cell at the
+# paper's intensity) into doc/data/fine_long_L8mm.json.
 
 # %%
 from __future__ import annotations
@@ -50,29 +52,37 @@ MODES = {"full": {"level": "fine", "mesh": RESOLUTION_LEVELS["fine"], "end_time"
                 "end_time": 0.03}}
 
 
-def scene(mode="full"):
-    """The Fig. 5 scene (its shipped law) on the mode's mesh, one thread, to the mode's end time."""
+def name(length=None) -> str:
+    """The run's name: NAME for the scene's own 6 mm, else NAME_L<mm>mm."""
+    return NAME if length is None else f"{NAME}_L{1e3 * length:g}mm"
+
+
+def scene(mode="full", length=None):
+    """The Fig. 5 scene (its shipped law) on the mode's mesh, one thread, to the mode's end time;
+    ``length`` (m) another beam length (the regime map's, e.g. 0.008), all else the same."""
     from ngslce.scene import load_scene
 
     m = MODES[mode]
     s = load_scene(SCENE)
-    return s.replace(name=NAME, mesh=dataclasses.replace(s.mesh, **m["mesh"], level=m["level"]),
+    if length is not None:
+        s = s.replace(geometry=dataclasses.replace(s.geometry, beam_length=length))
+    return s.replace(name=name(length), mesh=dataclasses.replace(s.mesh, **m["mesh"], level=m["level"]),
                      analysis=dataclasses.replace(s.analysis, end_time=m["end_time"]),
                      solver=dataclasses.replace(s.solver, threads=1),
                      output=dataclasses.replace(s.output, png=False))
 
 
-def results_path(output_dir=".") -> Path:
-    return Path(output_dir) / f"{NAME}.h5"
+def results_path(output_dir=".", length=None) -> Path:
+    return Path(output_dir) / f"{name(length)}.h5"
 
 
-def run(mode="full", output_dir=".") -> Path:
+def run(mode="full", output_dir=".", length=None) -> Path:
     """Run (or resume, or keep) the long run; returns its results file."""
     from ngslce.sweep import run_or_resume
 
-    path = results_path(output_dir)
+    path = results_path(output_dir, length)
     path.parent.mkdir(parents=True, exist_ok=True)
-    run_or_resume(scene(mode), path, anew_if_other=True)
+    run_or_resume(scene(mode, length), path, anew_if_other=True)
     return path
 
 
@@ -111,11 +121,13 @@ def table(r: dict, level: str) -> str:
     return "\n".join(lines + [f"- {x}" for x in r["regime_split"]]) + "\n"
 
 
-def write_json(output_dir=".", mode="full", path=None) -> Path:
-    """doc/data/calibration_long.json and, beside it, calibration_long_table.md."""
-    r = summary(results_path(output_dir))
+def write_json(output_dir=".", mode="full", path=None, length=None) -> Path:
+    """doc/data/calibration_long.json (another length: fine_long_L<mm>mm.json) and, beside it, its
+    _table.md."""
+    r = summary(results_path(output_dir, length))
     level = MODES[mode]["level"] or "coarse"
-    path = Path(path) if path is not None else DOC_DATA / "calibration_long.json"
+    default = "calibration_long.json" if length is None else f"fine_long_L{1e3 * length:g}mm.json"
+    path = Path(path) if path is not None else DOC_DATA / default
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps({"source": "studies/fig5_fine_long.py", "level": level, **r}, indent=1,
                                default=lambda v: None if isinstance(v, float) and not math.isfinite(v) else str(v))
@@ -128,8 +140,12 @@ def write_json(output_dir=".", mode="full", path=None) -> Path:
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description="the Fig. 5 scene on the fine level for 2 s")
     parser.add_argument("--ci", action="store_true")
+    parser.add_argument("--length", type=float, help="another beam length (m), e.g. 0.008")
     parser.add_argument("-o", "--output-dir", default="fig5_fine_long_runs")
     args = parser.parse_args()
     mode = "ci" if args.ci else "full"
-    run(mode, args.output_dir)
-    print(write_json(args.output_dir, mode, path=None if mode == "full" else Path(args.output_dir) / "long.json"))
+    if args.length is not None and not 0 < args.length < 0.02:
+        parser.error(f"--length: {args.length!r} m must lie in (0, 0.02) (the tank is 25 mm)")
+    run(mode, args.output_dir, args.length)
+    print(write_json(args.output_dir, mode, path=None if mode == "full" else Path(args.output_dir) / "long.json",
+                     length=args.length))

@@ -233,6 +233,10 @@ def test_fig5_fine_long_study_ci_mode(tmp_path):
         "long_table.md").read_text()
     full = study.scene("full")
     assert full.mesh.level == "fine" and full.analysis.end_time == 2.0 and full.solver.threads == 1
+    # another length: the same scene but for the beam, in its own file
+    longer = study.scene("full", 0.008)
+    assert longer.geometry.beam_length == 0.008 and longer.replace(geometry=full.geometry, name=full.name) == full
+    assert study.results_path(tmp_path, 0.008).name == "fig5_fine_long_L8mm.h5"
 
 
 def test_remesh_transfer_study_ci_mode():
