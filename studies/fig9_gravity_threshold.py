@@ -38,7 +38,7 @@
 #
 # | mode | lengths | bracket (s = 1) | rel. width | mesh | end time |
 # |---|---|---|---|---|---|
-# | full | 6, 8, 10, 15 mm | 5e4-2.5e5 / Korpas 1.5e5-7e5 W/m^2 | 3 % | default level | 2 s, until decided (at most 4 s) |
+# | full | 6, 8, 10, 15 mm | 5e4-2.5e5 / Korpas 1.5e5-7e5 W/m^2 | 3 % | default level | 2 s, until decided (at most 4 s; `--max-end-time`) |
 # | quick | 6, 8, 10, 15 mm | 5e4-2.5e5 / Korpas 1.5e5-7e5 W/m^2 | 10 % | 12 along, fluid 4 mm | 2 s |
 # | ci | 6, 8 mm | 7e3-3.5e4 / Korpas 2e4-1e5 W/m^2 | 10 % | 8 along, order 2, fluid 6 mm | 0.02 s |
 #
@@ -64,7 +64,7 @@
 # ~5-10 h. Long beams at high intensity may reach the tank's wall: a failed run, which the search takes
 # as undecided (the row ends there with its bracket) and the table's evaluations list as "failed".
 # Run: `python studies/fig9_gravity_threshold.py [--ci | --full] [--law KIND] [--law-scale S] [--bracket LOW HIGH]
-# [--workers N] [-o DIR]`.
+# [--lengths M ...] [--max-end-time S] [--workers N] [-o DIR]`.
 
 # %%
 from __future__ import annotations
@@ -115,7 +115,7 @@ MARKERS = {"static": ("o", "none"), "oscillating": ("o", None), "complex": ("D",
 
 # %%
 def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=None, lengths=None,
-                   law: str = LAW) -> dict:
+                   law: str = LAW, max_end_time: float | None = None) -> dict:
     """The threshold search of a mode as a sweep dict (base, [grid], [set], [threshold]).
 
     Parameters
@@ -128,6 +128,10 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=No
         s = 1, divided by ``law_scale``.
     lengths : sequence of float, optional
         Beam lengths (m); default the mode's.
+    max_end_time : float, optional
+        Full mode: the longest run (s) an undecided verdict goes on to (default FULL_MAX_END_TIME). The
+        verdict needs MIN_CYCLES cycles after the release: a 10 mm beam's 1.3-1.6 Hz swings hold only 5
+        in 4 s. A search run again with a longer one continues its undecided runs from their ends.
     """
     m = MODES[mode]
     fixed = {f"mesh.{k}": v for k, v in m["mesh"].items()}
@@ -136,7 +140,12 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=No
                   "output.snapshot_interval": SNAPSHOT_INTERVAL, "output.png": False,
                   "output.fields_every": 0, **m.get("extra", {})})
     if m.get("until_decided"):
-        fixed.update({"analysis.until_decided": True, "analysis.max_end_time": m["max_end_time"]})
+        longest = m["max_end_time"] if max_end_time is None else float(max_end_time)
+        fixed.update({"analysis.until_decided": True, "analysis.max_end_time": longest})
+    elif max_end_time is not None:
+        from ngslce.sweepspec import SweepError
+
+        raise SweepError(f"--max-end-time: used only in full mode (its runs go on until decided), not {mode!r}")
     if law not in BRACKETS:
         from ngslce.sweepspec import SweepError
 
@@ -311,6 +320,8 @@ def main(argv=None) -> int:
     parser.add_argument("--law-scale", type=float, default=LAW_SCALE, help="stretch law temperature_scale s")
     parser.add_argument("--bracket", type=float, nargs=2, metavar=("LOW", "HIGH"), help="J_o bracket (W/m^2)")
     parser.add_argument("--lengths", type=float, nargs="+", help="beam lengths (m)")
+    parser.add_argument("--max-end-time", type=float, help=f"full mode: the longest run in s (default "
+                        f"{FULL_MAX_END_TIME:g}; >= {FULL_END_TIME:g})")
     parser.add_argument("--workers", type=int, help="worker processes")
     parser.add_argument("--scheduler", help="address of a running dask scheduler")
     parser.add_argument("--plot-only", action="store_true", help="no runs: table and plot of the last search")
@@ -319,10 +330,13 @@ def main(argv=None) -> int:
     mode = "full" if args.full else ("ci" if args.ci else "quick")
     from ngslce.sweepspec import SweepError
 
-    options = {"law_scale": args.law_scale, "bracket": args.bracket, "lengths": args.lengths, "law": args.law}
+    options = {"law_scale": args.law_scale, "bracket": args.bracket, "lengths": args.lengths, "law": args.law,
+               "max_end_time": args.max_end_time}
     try:
         if not args.law_scale > 0:
             raise SweepError(f"--law-scale: must be > 0, got {args.law_scale!r}")
+        if args.max_end_time is not None and not FULL_END_TIME <= args.max_end_time <= 60.0:
+            raise SweepError(f"--max-end-time: must lie in [{FULL_END_TIME:g}, 60] s, got {args.max_end_time!r}")
         if args.plot_only:
             sweep = write_sweep(mode, args.output_dir, **options)
             if not (Path(args.output_dir) / "thresholds.csv").exists():

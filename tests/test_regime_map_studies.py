@@ -153,6 +153,12 @@ def test_a_bad_option_is_one_line_without_traceback(tmp_path, capsys):
     for name in ("fig6_fig8_regime_map", "fig9_gravity_threshold"):
         with pytest.raises(SweepError, match="--law"):
             load(name).sweep_settings("quick", law="table")
+    # the longest run: full mode only, from its end time on
+    assert study.main(["--full", "--max-end-time", "1", "-o", str(tmp_path)]) == 2
+    assert "--max-end-time" in capsys.readouterr().err
+    with pytest.raises(SweepError, match="--max-end-time"):
+        study.sweep_settings("quick", max_end_time=8.0)
+    assert study.sweep_settings("full", max_end_time=8.0)["set"]["analysis.max_end_time"] == 8.0
 
 
 def test_the_quick_and_full_searches_are_valid_sweeps(tmp_path):
