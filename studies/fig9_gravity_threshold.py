@@ -51,10 +51,15 @@
 # gravity: gravity moves them by less than the 2.5-2.8 % brackets. Just above each onset a small edge
 # oscillation (6 mm: 24.8 Hz, mode 2, growing; 8 mm: 38.4 Hz, mode 3, 0.06-0.07 mm); just below it a
 # sway that dies out, more slowly with gravity (6 mm at 87,500: peak-to-peak 0.043 against 0.015 mm at
-# 1.5-1.75 s). 10 and 15 mm are not run yet.
+# 1.5-1.75 s). **10 mm (2026-12-24; `--lengths 0.01 --bracket 9e4 1.2e5 --max-end-time 8`):**
+# 105,000-106,875 W/m^2 without gravity, 93,750-95,625 with it: gravity lowers the onset by 11 %.
+# Above it, without gravity, a small 23 Hz edge oscillation after one or two large swings and a
+# rest; with gravity, sustained large swings at 1.1-2.2 Hz. With the 4 s cap the search stopped
+# undecided at both rows: the swings hold only 5 cycles in 4 s. 15 mm is not run: it reaches the wall.
 #
 # **Cost (measured, loaded 2-core machine, one thread per run).** Full searches: 6 mm, 10 runs (the
-# ends, 3 midpoints per row) in 11.6 min on 2 workers beside a third heavy run; 8 mm, 12 runs in 22 min.
+# ends, 3 midpoints per row) in 11.6 min on 2 workers beside a third heavy run; 8 mm, 12 runs in 22 min;
+# 10 mm, 12 runs in about 50 min (two searches: to 4 s, then on to 8 s), beside a single-threaded fine run.
 # ci: 8 runs of 2-6 s, ~40 s with the
 # cluster's start. Full (estimate): the 2 ends and ~5 midpoints per row, 8 rows: ~56 runs; static runs
 # reach dt_max and are cheap (minutes), cycling 6 mm runs take 5-25 min per 2 s on the default mesh, and a
