@@ -86,6 +86,7 @@ from ngslce.regime_map import merged_rows, merged_thresholds
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
+DOC_IMG = Path(__file__).resolve().parents[1] / "doc" / "img"
 SWEEP_NAME = "fig9_sweep.toml"
 LENGTHS = (6e-3, 8e-3, 10e-3, 15e-3)  # m: the paper's Fig. 9
 LAW = "paper-calibrated"  # solid.stretch_law.kind: the scene's, fitted to the paper's Fig. 5
@@ -354,12 +355,26 @@ def main(argv=None) -> int:
         print(f"fig9_gravity_threshold: {err}", file=sys.stderr)
         return 2
     folder = DOC_DATA if mode == "full" else Path(args.output_dir)
-    print(write_csv(merged_searches(folder / "fig9_thresholds.csv", rows), folder / "fig9_thresholds.csv"))
+    every = merged_searches(folder / "fig9_thresholds.csv", rows)
+    print(write_csv(every, folder / "fig9_thresholds.csv"))
     # the short form; in the output folder of a shorter mode, beside the search's own thresholds.csv
     short = folder / ("thresholds.csv" if mode == "full" else "threshold_per_length.csv")
     print(write_csv(merged_thresholds(short, threshold_rows(rows)), short))  # the map's grid rows kept
     print(plot(rows, args.output_dir))
+    if mode == "full":  # doc/results_paper.md shows every length searched so far
+        print(plot(typed_rows(every), DOC_IMG))
     return 0
+
+
+def typed_rows(rows: list[dict]) -> list[dict]:
+    """fig9_thresholds.csv's rows (strings, as read back) with the numbers and flags ``plot`` uses."""
+    out = []
+    for r in rows:
+        number = {k: float(r[k]) if str(r[k]) not in ("", "nan") else math.nan
+                  for k in ("beam_length_m", "threshold_w_m2", "bracket_low_w_m2", "bracket_high_w_m2",
+                            "temperature_scale")}
+        out.append({**r, **number, "gravity": str(r["gravity"]) == "True"})
+    return out
 
 
 if __name__ == "__main__" and (status := main()):

@@ -102,6 +102,13 @@ def test_gravity_threshold_searches_of_some_lengths_add_up(tmp_path):
     with open(path, newline="") as f:
         got = [(float(r["beam_length_m"]), r["gravity"], float(r["threshold_w_m2"])) for r in csv.DictReader(f)]
     assert got == [(6e-3, "False", 8.6e4), (6e-3, "True", 8.875e4), (8e-3, "False", 1e5), (8e-3, "True", 9e4)]
+    # the rows as read back draw the figure of every length searched (doc/img in full mode)
+    with open(path, newline="") as f:
+        typed = study.typed_rows([{**r, "bracket_low_w_m2": "8e4", "bracket_high_w_m2": "", "temperature_scale": "1",
+                                   "status": "converged", "evaluations": "80000: static"} for r in csv.DictReader(f)])
+    assert typed[1]["gravity"] is True and typed[0]["gravity"] is False and typed[2]["threshold_w_m2"] == 1e5
+    assert math.isnan(typed[0]["bracket_high_w_m2"])
+    assert study.plot(typed, tmp_path).stat().st_size > 10_000
 
 
 def test_gravity_threshold_ci_mode(tmp_path):
