@@ -25,11 +25,14 @@
 # **Result (2026-12-23).** The fine level does not reach the default level's slow 8.1 Hz swings:
 # after the release and three large cycles at 11.1 Hz it stays in the small fast motion at the
 # shadow's edge for the whole 2 s (29.7 Hz, then 40-45 and 79-92 Hz spells, 0.2-0.46 mm, mode 2);
-# verdict undecided (its last spell is one cycle). doc/calibration.md.
+# verdict undecided (its last spell is one cycle). doc/calibration.md. **8 mm (2026-12-24, `--length
+# 0.008 --end-time 2.6`):** ten large shadowed swings (5.2-6 Hz, 3.2-2.1 mm) where the default level
+# makes nine, the same cycle by cycle within 2.1 % in amplitude but for one, then the same 15-55 Hz
+# motion one swing later (doc/results_paper.md). 27.9k dofs, 2767 s on one thread.
 #
 # **Cost (measured).** Fine level (26.3k dofs), one thread: 3631 s for the 2 s beside two other
 # single-threaded runs on the 2 cores; ci ~30 s. Run: `python studies/fig5_fine_long.py [--ci] [--length M]
-# [-o DIR]`; `--length 0.008` runs the same scene with an 8 mm beam (the regime map's 8 mm cell at the
+# [--end-time S] [-o DIR]`; `--length 0.008` runs the same scene with an 8 mm beam (the regime map's 8 mm cell at the
 # paper's intensity) into doc/data/fine_long_L8mm.json.
 
 # %%
@@ -57,12 +60,13 @@ def name(length=None) -> str:
     return NAME if length is None else f"{NAME}_L{1e3 * length:g}mm"
 
 
-def scene(mode="full", length=None):
-    """The Fig. 5 scene (its shipped law) on the mode's mesh, one thread, to the mode's end time;
-    ``length`` (m) another beam length (the regime map's, e.g. 0.008), all else the same."""
+def scene(mode="full", length=None, end_time=None):
+    """The Fig. 5 scene (its shipped law) on the mode's mesh, one thread, to the mode's end time (or
+    ``end_time``, s); ``length`` (m) another beam length (the regime map's, e.g. 0.008), all else the
+    same. A finished run asked for a later end time goes on from its checkpoint."""
     from ngslce.scene import load_scene
 
-    m = MODES[mode]
+    m = {**MODES[mode], **({} if end_time is None else {"end_time": float(end_time)})}
     s = load_scene(SCENE)
     if length is not None:
         s = s.replace(geometry=dataclasses.replace(s.geometry, beam_length=length))
@@ -76,13 +80,13 @@ def results_path(output_dir=".", length=None) -> Path:
     return Path(output_dir) / f"{name(length)}.h5"
 
 
-def run(mode="full", output_dir=".", length=None) -> Path:
+def run(mode="full", output_dir=".", length=None, end_time=None) -> Path:
     """Run (or resume, or keep) the long run; returns its results file."""
     from ngslce.sweep import run_or_resume
 
     path = results_path(output_dir, length)
     path.parent.mkdir(parents=True, exist_ok=True)
-    run_or_resume(scene(mode, length), path, anew_if_other=True)
+    run_or_resume(scene(mode, length, end_time), path, anew_if_other=True)
     return path
 
 
@@ -95,7 +99,8 @@ def summary(path) -> dict:
 
     res = read_results(path)
     law = loads_scene(res["scene"]).solid.stretch_law
-    row = summarize(path).as_row()
+    summarized = summarize(path)
+    row = summarized.as_row()
     keep = ("verdict", "reason", "frequency_hz", "amplitude_mm", "mode", "mode_share", "cycles", "envelope",
             "a_inf_mm", "a_inf_sigma_mm", "needed_time_s", "end_time_s")
     out = {"law": law.kind, "scale": law.temperature_scale, "dofs": int(res["model"]["attrs"]["dofs"]),
@@ -104,6 +109,14 @@ def summary(path) -> dict:
            "large_cycles": ""}
     if not math.isfinite(out["mode"]):  # no mode fitted (too few snapshots in the regime)
         out.update(mode=None, mode_share=None)
+    # the longest cycling regime cycle by cycle (s, mm), to hold against another level's record
+    judged = summarized.verdict
+    cycling = [r for r in (judged.regimes if judged else ()) if r.kind == "cycles"]
+    if cycling:
+        longest = max(cycling, key=lambda r: r.t_end - r.t_start)
+        part = judged.record_cycles.select(slice(longest.first, longest.first + longest.cycles))
+        out["longest_regime_cycles"] = [{"middle_s": float(m), "period_s": float(p), "amplitude_mm": 1e3 * float(a)}
+                                        for m, p, a in zip(part.middle, part.period, part.amplitude)]
     large = release_cycles(res, MEASURED_CYCLES)[2]  # as the calibration measures them
     if large is not None:
         out["large_cycles"] = (f"{len(large)} cycles {large.start[0]:.3f}-{large.end[-1]:.3f} s "
@@ -141,11 +154,14 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description="the Fig. 5 scene on the fine level for 2 s")
     parser.add_argument("--ci", action="store_true")
     parser.add_argument("--length", type=float, help="another beam length (m), e.g. 0.008")
+    parser.add_argument("--end-time", type=float, help="simulated time (s; default the mode's)")
     parser.add_argument("-o", "--output-dir", default="fig5_fine_long_runs")
     args = parser.parse_args()
     mode = "ci" if args.ci else "full"
     if args.length is not None and not 0 < args.length < 0.02:
         parser.error(f"--length: {args.length!r} m must lie in (0, 0.02) (the tank is 25 mm)")
-    run(mode, args.output_dir, args.length)
+    if args.end_time is not None and not 0 < args.end_time <= 20:
+        parser.error(f"--end-time: {args.end_time!r} s must lie in (0, 20]")
+    run(mode, args.output_dir, args.length, args.end_time)
     print(write_json(args.output_dir, mode, path=None if mode == "full" else Path(args.output_dir) / "long.json",
                      length=args.length))
