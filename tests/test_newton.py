@@ -65,6 +65,42 @@ def test_update_test_on_an_exact_solution():
         NewtonSolver(form, product, "umfpack").solve(ng.GridFunction(product.space), update_tolerance={"w": 1.0})
 
 
+class CountingForm:
+    """A residual form that counts its evaluations (for NewtonSolver's own count of them)."""
+
+    def __init__(self, form):
+        self.form, self.applied = form, 0
+
+    @property
+    def mat(self):
+        return self.form.mat
+
+    def Apply(self, vec, out):  # noqa: N802 - the ngsolve BilinearForm interface
+        self.applied += 1
+        self.form.Apply(vec, out)
+
+    def AssembleLinearization(self, vec):  # noqa: N802
+        self.form.AssembleLinearization(vec)
+
+
+def test_the_floor_operations_are_counted():
+    # each residual evaluation and back-substitution of two solves, the second on the kept
+    # factorisation with GMRES steps (one residual and one back-substitution per GMRES iteration),
+    # against the form's own count and one back-substitution per Newton iteration
+    form, product, _ = cubic_problem()
+    counted = CountingForm(form)
+    newton = NewtonSolver(counted, product, "umfpack", tolerance=1e-15, max_iterations=40, krylov_iterations=6)
+    state = ng.GridFunction(product.space)
+    first = newton.solve(state, update_tolerance={"u": 1e-3})
+    newton.stale_dt = True  # as after a change of dt: GMRES from the first iteration on
+    second = newton.solve(state, update_tolerance={"u": 1e-7})
+    assert second.krylov_iterations > 0
+    assert newton.total.residual_evaluations == counted.applied > 0
+    total = newton.total  # (the first solve may take GMRES steps too, on a slowly contracting chord)
+    assert total.iterations == first.iterations + second.iterations
+    assert total.back_substitutions == total.iterations + total.krylov_iterations
+
+
 DRY = """
 [mesh]
 beam_elements_along = 16
