@@ -10,10 +10,10 @@ factorisation work follows a change of the step size, peak memory, the tip at th
 and the floor of a step: one residual evaluation plus one back-substitution, at their average cost
 over the run (times over counts, GMRES iterations included: the "in-run floor", which the last line
 uses), and also timed on the final state with the final factorisation (median of 20; on the quiet
-machine three identical runs gave 4.9, 5.9 and 7.0 ms that way: a short sample of a noisy machine). Targets (issue 11): a step <= 4x its floor over
-the whole run, rejected steps <= 10 % of accepted, the quick-level 2 s run <= 120 s. The answers must not
-change: the last lines compare the frequency and amplitude of the configurations' tip motion over the
-run's second half (frequency within 0.5 %).
+machine three identical runs gave 4.9, 5.9 and 7.0 ms that way: a short sample of a noisy machine).
+Targets (issue 11): a step <= 4x its floor over the whole run, rejected steps <= 10 % of accepted, the
+quick-level 2 s run <= 120 s. The answers must not change: the last lines compare the frequency and
+amplitude of the configurations' tip motion over the run's second half (frequency within 0.5 %).
 
 Time it on a quiet machine: a second heavy process on 2 cores distorts NGSolve's task manager badly.
 
@@ -144,7 +144,8 @@ def run(config: str, end: float, threads: int, level: str = "quick") -> dict:
     t, tip = np.array(times), np.array(tips)
     late = t >= 0.5 * end
     peaks = dominant_frequencies(t[late], tip[late], discard_fraction=0.0)
-    return {"config": config, "level": level, "steps": steps, "rejected": stats.rejected, "factorizations": newton.factorizations,
+    return {"config": config, "level": level, "steps": steps, "rejected": stats.rejected,
+            "factorizations": newton.factorizations,
             "krylov_iterations": newton.krylov_iterations, "newton_iterations": newton.iterations,
             "wall": wall, "build": build, "split": split, "floor": residual + solve, "residual": residual,
             "floor_in_run": in_run, "residual_evaluations": newton.residual_evaluations,
@@ -179,14 +180,15 @@ def merged_records(path: Path, records: list[dict]) -> list[dict]:
     if path.exists():
         new = {(r["level"], r["config"]) for r in records}
         old = json.loads(path.read_text()).get("records", [])
-        # records of before levels existed were all on the quick mesh and carried no metadata of their own
+        # records written before there were levels carry no commit of their own: dropped
         keep = [r for r in old if "commit" in r and (r.get("level"), r["config"]) not in new]
     return keep + records
 
 
 def report(r: dict) -> None:
     per_step = r["wall"] / r["steps"]
-    print(f"\n[{r['config']}, {r['level']} mesh] {r['dofs']} dofs; set-up {r['build']:.1f} s (meshing, forms, compiling)")
+    print(f"\n[{r['config']}, {r['level']} mesh] {r['dofs']} dofs; set-up {r['build']:.1f} s (meshing, forms, "
+          "compiling)")
     print(f"  steps {r['steps']}, rejected {r['rejected']} ({100 * r['rejected'] / r['steps']:.1f} %), "
           f"Newton iterations {r['newton_iterations']} ({r['newton_iterations'] / r['steps']:.2f}/step), "
           f"factorisations {r['factorizations']} ({r['factorizations'] / r['steps']:.2f}/step), "
