@@ -69,7 +69,7 @@
 # ~5-10 h. Long beams at high intensity may reach the tank's wall: a failed run, which the search takes
 # as undecided (the row ends there with its bracket) and the table's evaluations list as "failed".
 # Run: `python studies/fig9_gravity_threshold.py [--ci | --full] [--law KIND] [--law-scale S] [--bracket LOW HIGH]
-# [--lengths M ...] [--max-end-time S] [--workers N] [-o DIR]`.
+# [--lengths M ...] [--rel-tol R] [--max-end-time S] [--workers N] [-o DIR]`.
 
 # %%
 from __future__ import annotations
@@ -121,7 +121,7 @@ MARKERS = {"static": ("o", "none"), "oscillating": ("o", None), "complex": ("D",
 
 # %%
 def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=None, lengths=None,
-                   law: str = LAW, max_end_time: float | None = None) -> dict:
+                   law: str = LAW, max_end_time: float | None = None, rel_tol: float | None = None) -> dict:
     """The threshold search of a mode as a sweep dict (base, [grid], [set], [threshold]).
 
     Parameters
@@ -138,6 +138,9 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=No
         Full mode: the longest run (s) an undecided verdict goes on to (default FULL_MAX_END_TIME). The
         verdict needs MIN_CYCLES cycles after the release: a 10 mm beam's 1.3-1.6 Hz swings hold only 5
         in 4 s. A search run again with a longer one continues its undecided runs from their ends.
+    rel_tol : float, optional
+        The bracket's final width relative to its upper end (default the mode's); a search run again
+        with a smaller one goes on from the bracket its finished runs give.
     """
     m = MODES[mode]
     fixed = {f"mesh.{k}": v for k, v in m["mesh"].items()}
@@ -164,7 +167,7 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=No
                      "gravity.enabled": [False, True]},
             "set": fixed,
             "threshold": {"field": "light.peak_intensity", "low": float(low), "high": float(high),
-                          "rel_tol": m["rel_tol"]}}
+                          "rel_tol": m["rel_tol"] if rel_tol is None else float(rel_tol)}}
 
 
 def write_sweep(mode: str = "quick", output_dir=".", **options) -> Path:
@@ -326,6 +329,8 @@ def main(argv=None) -> int:
     parser.add_argument("--law-scale", type=float, default=LAW_SCALE, help="stretch law temperature_scale s")
     parser.add_argument("--bracket", type=float, nargs=2, metavar=("LOW", "HIGH"), help="J_o bracket (W/m^2)")
     parser.add_argument("--lengths", type=float, nargs="+", help="beam lengths (m)")
+    parser.add_argument("--rel-tol", type=float, help="final bracket width relative to its upper end (default: "
+                        "the mode's; threshold.rel_tol checks it)")
     parser.add_argument("--max-end-time", type=float, help=f"full mode: the longest run in s (default "
                         f"{FULL_MAX_END_TIME:g}; >= {FULL_END_TIME:g})")
     parser.add_argument("--workers", type=int, help="worker processes")
@@ -337,7 +342,7 @@ def main(argv=None) -> int:
     from ngslce.sweepspec import SweepError
 
     options = {"law_scale": args.law_scale, "bracket": args.bracket, "lengths": args.lengths, "law": args.law,
-               "max_end_time": args.max_end_time}
+               "max_end_time": args.max_end_time, "rel_tol": args.rel_tol}
     try:
         if not args.law_scale > 0:
             raise SweepError(f"--law-scale: must be > 0, got {args.law_scale!r}")

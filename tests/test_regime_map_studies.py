@@ -166,6 +166,10 @@ def test_a_bad_option_is_one_line_without_traceback(tmp_path, capsys):
     with pytest.raises(SweepError, match="--max-end-time"):
         study.sweep_settings("quick", max_end_time=8.0)
     assert study.sweep_settings("full", max_end_time=8.0)["set"]["analysis.max_end_time"] == 8.0
+    # a narrower final bracket; out of (0, 1) it is refused before anything runs
+    assert study.sweep_settings("full", rel_tol=0.01)["threshold"]["rel_tol"] == 0.01
+    assert study.main(["--ci", "--rel-tol", "2", "-o", str(tmp_path)]) == 2
+    assert "rel_tol" in capsys.readouterr().err
 
 
 def test_the_quick_and_full_searches_are_valid_sweeps(tmp_path):
