@@ -59,7 +59,7 @@
 # **6 and 8 mm to 1 % (2026-12-24; `--bracket 8.75e4 9e4 --rel-tol 0.01`, `--bracket 9.75e4 1e5
 # --rel-tol 0.01 --max-end-time 8`, going on from the 3 % runs):** 89,375-90,000 and 99,375-100,000
 # W/m^2 without gravity, 87,500-88,125 and 98,125-98,750 with it: gravity lowers the onset by 1.4-2.8
-# and 0.6-1.9 %, against 8.9-12.3 % at 10 mm. 4 runs per length, ~7 and ~10 min on 2 workers.
+# and 0.6-1.9 %, against 8.9-12.3 % at 10 mm. 4 runs per length, ~7 min each on 2 workers.
 #
 # **Cost (measured, loaded 2-core machine, one thread per run).** Full searches: 6 mm, 10 runs (the
 # ends, 3 midpoints per row) in 11.6 min on 2 workers beside a third heavy run; 8 mm, 12 runs in 22 min;
