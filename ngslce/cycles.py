@@ -90,6 +90,10 @@ class Regime:
     shadowed: int  # of its cycles, those with a shadow episode
     first: int = 0  # index of its first cycle in the record's Cycles
 
+    def cycles_in(self, record: Cycles) -> Cycles:
+        """Its cycles, out of the record's ``record`` it was split from."""
+        return record.select(slice(self.first, self.first + self.cycles))
+
     def describe(self) -> str:
         span = f"{self.t_start:.3f}-{self.t_end:.3f} s"
         if self.kind == "rest":

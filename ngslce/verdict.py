@@ -89,6 +89,12 @@ class Verdict:
     def decided(self) -> bool:
         return self.word != "undecided"
 
+    def longest_cycling_regime(self) -> Regime | None:
+        """The longest regime of cycles (in time), e.g. a run's large swings before the short spell
+        its verdict is on; None if the record never cycles."""
+        cycling = [r for r in self.regimes if r.kind == "cycles"]
+        return max(cycling, key=lambda r: r.t_end - r.t_start) if cycling else None
+
     def as_text(self) -> str:
         lines = [f"verdict: {self.word} -- {self.reason}"]
         if self.cycles:
@@ -220,7 +226,7 @@ def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None =
         # moving without a single cycle: no time scale to judge by, so at least as long again
         return _rest_verdict("undecided", "moving, but not one cycle yet", regimes, cycles, t,
                              float(t[-1] - t[0]))
-    part = cycles.select(slice(last.first, last.first + last.cycles))
+    part = last.cycles_in(cycles)
     period = float(np.mean(part.period))
     scale = float(np.median(part.amplitude))
     s = (part.middle - part.middle[-1]) / period

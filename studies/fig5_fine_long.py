@@ -111,10 +111,9 @@ def summary(path) -> dict:
         out.update(mode=None, mode_share=None)
     # the longest cycling regime cycle by cycle (s, mm), to hold against another level's record
     judged = summarized.verdict
-    cycling = [r for r in (judged.regimes if judged else ()) if r.kind == "cycles"]
-    if cycling:
-        longest = max(cycling, key=lambda r: r.t_end - r.t_start)
-        part = judged.record_cycles.select(slice(longest.first, longest.first + longest.cycles))
+    longest = judged.longest_cycling_regime() if judged else None
+    if longest is not None:
+        part = longest.cycles_in(judged.record_cycles)
         out["longest_regime_cycles"] = [{"middle_s": float(m), "period_s": float(p), "amplitude_mm": 1e3 * float(a)}
                                         for m, p, a in zip(part.middle, part.period, part.amplitude)]
     large = release_cycles(res, MEASURED_CYCLES)[2]  # as the calibration measures them

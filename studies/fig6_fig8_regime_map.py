@@ -264,9 +264,8 @@ def table(sweep_path, output_dir=None) -> list[dict]:
                                                    "amplitude_mm", "mode", "mode_share", "cycles",
                                                    "needed_time_s", "leaning", "end_time_s", "reason")})
                 # the verdict is on the last regime, which may be one cycle after a long one
-                cycling = [r for r in (summary.verdict.regimes if summary.verdict else ()) if r.kind == "cycles"]
-                row["longest_regime"] = (max(cycling, key=lambda r: r.t_end - r.t_start).describe()
-                                         if cycling else "")
+                longest = summary.verdict.longest_cycling_regime() if summary.verdict else None
+                row["longest_regime"] = longest.describe() if longest is not None else ""
         row["results"] = path.name
         rows.append(row)
     return rows
