@@ -302,8 +302,29 @@ def split_regimes(cycles: Cycles, t_begin: float, t_end: float) -> list[Regime]:
     return regimes
 
 
-__all__ = ["Cycles", "Regime", "find_cycles", "shadow_flags", "split_regimes", "HYSTERESIS", "PERIOD_JUMP",
-           "REST_PERIODS", "SHADOW_LEVEL"]
+def motion_families(regimes: list[Regime]) -> list[int]:
+    """A label per regime: the same label for regimes of one kind of motion, rest (label 0) or cycles
+    within one frequency band (1, 2, ... from the slowest). The cycling regimes' frequencies, sorted,
+    are one band while neighbours lie within PERIOD_JUMP of each other -- the factor that splits
+    regimes -- so a band is what a record keeps returning to (e.g. 7-9 Hz shadowed swings, 79-92 Hz
+    chatter), however its spells were split."""
+    cycling = sorted({r.frequency for r in regimes if r.kind == "cycles"})
+    band, labels = {}, 0
+    for i, f in enumerate(cycling):
+        if i == 0 or f > PERIOD_JUMP * cycling[i - 1]:
+            labels += 1
+        band[f] = labels
+    return [band[r.frequency] if r.kind == "cycles" else 0 for r in regimes]
+
+
+def returns(labels: list[int]) -> int:
+    """How many times a record comes back to a motion it left: regimes whose label was seen before,
+    with another in between (a regime of the same motion split off by its shadowing is no return)."""
+    return sum(1 for i in range(1, len(labels)) if labels[i] != labels[i - 1] and labels[i] in labels[:i - 1])
+
+
+__all__ = ["Cycles", "Regime", "find_cycles", "motion_families", "returns", "shadow_flags", "split_regimes",
+           "HYSTERESIS", "PERIOD_JUMP", "REST_PERIODS", "SHADOW_LEVEL"]
 
 
 def large_cycles_after(cycles: Cycles, release: int, count: int) -> Cycles | None:

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .verdict import SELF_OSCILLATING
+
 #: the columns of doc/data/regime_map.csv (one row per case, any study of the maps): name -> the map
 #: study's column (None: the gravity flag, given)
 REGIME_MAP_COLUMNS = {"law": "law", "length_m": "beam_length_m", "intensity_w_m2": "peak_intensity_w_m2",
@@ -44,7 +46,7 @@ def grid_brackets(rows: list[dict]) -> list[dict]:
     doc/data/thresholds.csv plus ``method`` ("grid") and ``between`` (the verdicts inside the bracket).
 
     ``rows`` are in the short form (:func:`regime_map_rows`, or read back from its CSV as strings).
-    bracket_high is the lowest intensity that self-oscillates ("oscillating" or "complex",
+    bracket_high is the lowest intensity that self-oscillates (a word of
     :data:`ngslce.threshold.ABOVE`), bracket_low the highest static one below it; the threshold is their
     midpoint. Cells between them that are neither (undecided, failed) stay inside the bracket and are
     named in ``between``; static cells above it (the onset is not monotone there) in ``static_above``.
@@ -111,7 +113,7 @@ def markdown_tables(rows: list[dict]) -> str:
     def text(r):
         word = str(r["verdict"])
         f, mode, amp = (number(r[k]) for k in ("frequency_hz", "mode", "amplitude_mm"))
-        if word in ("oscillating", "complex") and np.isfinite(f):
+        if word in SELF_OSCILLATING and np.isfinite(f):
             m = f", mode {int(mode)}" if np.isfinite(mode) else ""
             return f"{word} {f:.3g} Hz{m}, {amp:.2g} mm"
         return word
@@ -157,8 +159,8 @@ def cell(row: dict) -> tuple[str, str]:
         needed = row.get("needed_time_s", math.nan)
         more = f"+{needed:.2g} s" if np.isfinite(needed) else "not foreseeable"
         return word, f"undecided\n({more})"
-    if word == "complex":
-        return word, f"complex\n{f:.3g} / {f2:.3g} Hz\n{mode_text}"
+    if word in ("complex", "intermittent"):
+        return word, f"{word}\n{f:.3g} / {f2:.3g} Hz\n{mode_text}"
     return word, f"{f:.3g} Hz\n{mode_text}"
 
 
@@ -251,7 +253,7 @@ def plot_fig8(rows, output_dir=".") -> Path:
     from matplotlib.patches import Polygon, Rectangle
 
     lengths, intensities, by = _grid(rows)
-    freqs = [r[k] for r in rows if cell(r)[0] in ("oscillating", "complex")
+    freqs = [r[k] for r in rows if cell(r)[0] in SELF_OSCILLATING
              for k in ("frequency_hz", "secondary_frequency_hz") if np.isfinite(r.get(k, math.nan)) and r[k] > 0]
     lo, hi = (min(freqs), max(freqs)) if freqs else (1.0, 10.0)
     norm = LogNorm(0.8 * lo, 1.25 * hi)  # log: a fast secondary motion (~90 Hz) beside ~6 Hz cycles
@@ -273,7 +275,7 @@ def plot_fig8(rows, output_dir=".") -> Path:
                 c, key = colour(row["frequency_hz"], mode)
                 used.add(key)
                 ax.add_patch(Rectangle(fc=c, **box))
-            elif kind == "complex":  # lower-left triangle: the main frequency; upper-right: the second
+            elif kind in ("complex", "intermittent"):  # lower-left: the main frequency; upper-right: the second
                 for f, corners in ((row["frequency_hz"], [(-0.5, -0.5), (0.5, -0.5), (-0.5, 0.5)]),
                                    (row["secondary_frequency_hz"], [(0.5, 0.5), (0.5, -0.5), (-0.5, 0.5)])):
                     c, key = colour(f, mode) if np.isfinite(f) else ("0.7", None)

@@ -26,7 +26,7 @@ from .verdict import Verdict, verdict
 class RunSummary:
     """Motion of a transient run (SI units)."""
 
-    kind: str  # the verdict: "static", "oscillating", "complex" or "undecided"
+    kind: str  # the verdict: a word of ngslce.verdict.WORDS
     frequency: float  # Hz, of the last regime; nan if it does not cycle
     amplitude: float  # m, half peak-to-peak of the tip's motion along its principal direction, late
     secondary_frequency: float | None  # Hz, the second frequency of a "complex" motion

@@ -30,10 +30,11 @@ from pathlib import Path
 import numpy as np
 
 from .sweepspec import Case, SweepError, load_sweep
+from .verdict import WORDS
 
 log = logging.getLogger(__name__)
 
-VERDICTS = ("static", "oscillating", "complex", "undecided")
+VERDICTS = WORDS
 #: summary columns after the swept values
 COLUMNS = ("status", "verdict", "frequency_hz", "amplitude_mm", "mode", "cycles", "needed_time_s",
            "end_time_s", "wall_s", "error", "results")

@@ -2,7 +2,7 @@
 
 For every row of a sweep's grid (e.g. each beam length), the field named in the sweep's
 ``[threshold]`` table (e.g. the light's peak intensity) is bracketed between ``low`` (must be static)
-and ``high`` (must self-oscillate: "oscillating" or "complex") and bisected until the bracket is
+and ``high`` (must self-oscillate: "oscillating", "complex" or "intermittent") and bisected until the bracket is
 narrower than ``rel_tol`` of its upper end (default 2 %). Each evaluation is a case of its own (a
 results file in the output folder, named by its values), so a search that is run again reuses every
 finished run: bisection with the same verdicts visits the same values. An "undecided" verdict stops
@@ -27,8 +27,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .sweepspec import SweepError
+from .verdict import SELF_OSCILLATING
 
-ABOVE, BELOW = ("oscillating", "complex"), ("static",)
+ABOVE, BELOW = SELF_OSCILLATING, ("static",)
 
 
 @dataclass

@@ -1,4 +1,5 @@
-r"""Verdicts on a run's motion that know when they cannot tell: static, oscillating, complex or undecided.
+r"""Verdicts on a run's motion that know when they cannot tell: static, oscillating, complex,
+intermittent or undecided.
 
 numpy/scipy only, on plain arrays in SI: t in s, lengths in m, absorbed power in W/m.
 
@@ -36,6 +37,15 @@ Method
        else), and a likelihood-ratio test at ~3 sigma rejects one of them -- "static" or "oscillating"
        -- or neither: "undecided". A motion that stopped less than REST_PERIODS periods ago is
        undecided too (a pause, or the end?).
+    5. A record that keeps coming back to motions it left is "intermittent" unless its last regime is
+       rest, or decided "oscillating" or "complex" on its own over more than ``SETTLED`` times its
+       motion's longest earlier spell (it has settled there): its regimes are grouped into bands of
+       one motion (:func:`ngslce.cycles.motion_families`: rest, or cycles within PERIOD_JUMP in
+       frequency), it returns to a band it left at least ``MIN_RETURNS`` times, its last spell is such
+       a return, and it cycles in two bands at least (the fine level's Fig. 5 cell: spells of 3-12
+       cycles at 29.7, 40-45 and 79-92 Hz for 1.5 s, which steps 1-4 judge on the last spell only:
+       "undecided, n cycles, 6 needed" however long it runs). Its frequencies are the two bands it
+       spends most time in, the first with its latest spell's amplitude.
 
 Time needed
     When undecided, the best-fitting envelope is continued cycle by cycle (its scatter kept at the
@@ -48,14 +58,18 @@ Time needed
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .analysis import MIN_SAMPLES, _check_series, dominant_frequencies, secondary_frequency
-from .cycles import PERIOD_JUMP, REST_PERIODS, Cycles, Regime, find_cycles, split_regimes
+from .cycles import (PERIOD_JUMP, REST_PERIODS, Cycles, Regime, find_cycles, motion_families, returns,
+                     split_regimes)
 from .envelope import MIN_CYCLES, Judgement, describe, fit_window, judge, needed_cycles
 
+#: every verdict word, and those that say the beam self-oscillates (a threshold's upper side)
+WORDS = ("static", "oscillating", "complex", "intermittent", "undecided")
+SELF_OSCILLATING = ("oscillating", "complex", "intermittent")
 REST_FRACTION = 5e-3  # of the beam length: 5x the integrator's 1e-3 relative error on mm-scale
 # displacements, 10x below the smallest real motion seen (the 0.33 mm edge chatter of a 6 mm beam)
 
@@ -64,12 +78,15 @@ REST_FRACTION = 5e-3  # of the beam length: 5x the integrator's 1e-3 relative er
 class Verdict:
     """What a run's motion is, with its evidence (SI units)."""
 
-    word: str  # "static", "oscillating", "complex" or "undecided"
+    word: str  # one of WORDS
     reason: str  # one line: why
     cycles: int  # cycles counted in the last regime
-    frequency: float  # Hz, dominant frequency of the last regime; nan if it does not cycle
-    secondary_frequency: float | None  # Hz, the second, non-harmonic frequency of a "complex" regime
-    amplitude: float  # m, half peak-to-peak, mean of the last regime's last 3 cycles; 0 at rest
+    frequency: float  # Hz, dominant frequency of the last regime (intermittent: of the band the record
+    # spends most time in); nan if it does not cycle
+    secondary_frequency: float | None  # Hz, a "complex" regime's second, non-harmonic frequency; an
+    # "intermittent" record's second motion
+    amplitude: float  # m, half peak-to-peak, mean of the last regime's last 3 cycles (intermittent: of
+    # that band's latest spell); 0 at rest
     a_inf: float  # m, fitted limit of the envelope; nan if it does not converge (rest, growth, no fit)
     a_inf_sigma: float  # m, its 1-sigma uncertainty (inf: the data allow no convergence at all)
     decay_per_cycle: float  # present relative decay of the envelope per cycle (< 0: growing); nan
@@ -183,7 +200,8 @@ def _mean_shift(t, y, t_start: float, period: float) -> float:
 
 def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None = None,
             estimate_time: bool = True) -> Verdict:
-    """Static, oscillating, complex or undecided: the verdict on the motion ``y(t)`` of a beam's tip.
+    """Static, oscillating, complex, intermittent or undecided: the verdict on the motion ``y(t)`` of a
+    beam's tip.
 
     Parameters
     ----------
@@ -204,6 +222,69 @@ def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None =
     -------
     Verdict
     """
+    last = _last_regime_verdict(t, y, length=length, power=power, unshadowed_power=unshadowed_power,
+                                estimate_time=estimate_time)
+    return _intermittent(last) or last
+
+
+def _intermittent(last: Verdict) -> Verdict | None:
+    """The record's verdict when it keeps coming back to motions it left (method, step 5), else None.
+
+    A last spell decided "oscillating" or "complex" on its own keeps its word once it has lasted
+    longer than SETTLED times its band's longest earlier spell: the beam has settled in it. A spell
+    no longer than those before it may end as they did."""
+    regimes = list(last.regimes)
+    if regimes[-1].kind != "cycles":
+        return None
+    labels = motion_families(regimes)
+    back = returns(labels)
+    start = len(labels) - 1  # the last spell: the trailing regimes of one motion
+    while start > 0 and labels[start - 1] == labels[-1]:
+        start -= 1
+    if back < MIN_RETURNS or labels[-1] not in labels[:start]:  # a new motion at the end: judged alone
+        return None
+    earlier, spell = 0.0, 0.0  # s: the band's longest spell before the last, and the last
+    for i, label in enumerate(labels[:start + 1]):
+        if label == labels[-1] and (i == 0 or labels[i - 1] != label):
+            j = i
+            while j + 1 < len(labels) and labels[j + 1] == label:
+                j += 1
+            duration = regimes[j].t_end - regimes[i].t_start
+            earlier, spell = (max(earlier, duration), spell) if i < start else (earlier, duration)
+    if last.word in ("oscillating", "complex") and spell > SETTLED * earlier:
+        return None
+    time = {}  # s spent in each cycling band
+    for r, label in zip(regimes, labels):
+        if label:
+            time[label] = time.get(label, 0.0) + r.t_end - r.t_start
+    if len(time) < 2:  # cycling and rest in turn: a burst and a pause, one motion
+        return None
+    first, second = sorted(time, key=time.get, reverse=True)[:2]
+
+    def band(label):  # frequency: cycle-weighted over its spells; amplitude: its latest spell's
+        spells = [r for r, k in zip(regimes, labels) if k == label]
+        return (sum(r.cycles * r.frequency for r in spells) / sum(r.cycles for r in spells),
+                spells[-1].amplitude)
+
+    (f1, a1), (f2, _) = band(first), band(second)
+    spells = sum(1 for i, k in enumerate(labels) if i == 0 or k != labels[i - 1])
+    return replace(last, word="intermittent", frequency=f1, secondary_frequency=f2, amplitude=a1,
+                   needed_time=0.0, leaning="",
+                   reason=f"{spells} spells, back {back} times to motions it left ({f1:.3g} Hz for "
+                          f"{time[first]:.2f} s, {f2:.3g} Hz for {time[second]:.2f} s); its last spell "
+                          f"alone: {last.word}, {last.reason}")
+
+
+#: an intermittent record has come back this often to a motion it left: A B A B at least, so that the
+#: return is seen twice (A B A is a motion that left a state and came back once)
+MIN_RETURNS = 2
+#: a last spell this many times longer than its motion's longest earlier spell has settled: judged alone
+SETTLED = 2.0
+
+
+def _last_regime_verdict(t, y, *, length: float, power=None, unshadowed_power: float | None = None,
+                         estimate_time: bool = True) -> Verdict:
+    """Steps 1-4 of the method: the verdict on the record's last regime."""
     t, y = _check_series(t, y)
     if not length > 0:
         raise ValueError(f"length: must be positive, got {length}")
@@ -306,4 +387,5 @@ def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None =
     return Verdict(word, reason, secondary_frequency=None, needed_time=needed, leaning=leaning, **common)
 
 
-__all__ = ["LEAVING_PERIODS", "Verdict", "verdict", "REST_FRACTION"]
+__all__ = ["LEAVING_PERIODS", "MIN_RETURNS", "SELF_OSCILLATING", "SETTLED", "Verdict", "verdict", "REST_FRACTION",
+           "WORDS"]

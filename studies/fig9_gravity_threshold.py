@@ -120,7 +120,8 @@ MODES = {
 }
 LAW_NAMES = {"korpas-fit": "Korpas fit", "paper-calibrated": "paper-calibrated", "table": "table law",
              "linear": "linear law"}
-MARKERS = {"static": ("o", "none"), "oscillating": ("o", None), "complex": ("D", None), "undecided": ("x", None)}
+MARKERS = {"static": ("o", "none"), "oscillating": ("o", None), "complex": ("D", None), "intermittent": ("s", None),
+           "undecided": ("x", None)}
 
 
 # %%

@@ -39,7 +39,7 @@ def test_an_undecided_run_is_extended_and_its_verdict_stored(tmp_path):
     assert 0.04 < t[-1] <= 0.08 + 1e-12
     # the stored verdict is of the whole record, with its evidence
     assert verdict["end_time_s"] == pytest.approx(t[-1])
-    assert verdict["verdict"] in ("static", "oscillating", "complex", "undecided")
+    assert verdict["verdict"] in ("static", "oscillating", "complex", "intermittent", "undecided")
     if verdict["verdict"] == "undecided":
         assert t[-1] == pytest.approx(0.08)  # it stops undecided only at max_end_time
 
