@@ -120,6 +120,25 @@ MODES = {
            "mesh": {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3, "solid_order": 2},
            "extra": {"solver.compile": "plain", "time.tolerance": 1e-2}},
 }
+# m: the light-side room a beam needs beyond its length. The heating is concentrated at the clamp
+# (sigma = 0.265 mm), so the beam swings nearly as a hinged rod and its tip comes ~L towards the light
+# at a quarter turn; centred in the paper's 25 mm tank (Table 1: D) a 15 mm beam reaches the wall at
+# ~60 deg (the first full map, 2026-12-23: every 15 mm run from 8,000 mW/cm^2 up "failed" there). The
+# paper gives the clamp's place in neither direction, so a beam longer than half the tank less this
+# room stands off-centre, away from the light, with L + LIGHT_SIDE_ROOM to the light's wall
+LIGHT_SIDE_ROOM = 2.5e-3
+
+
+def clamp_x(length: float, tank_width: float) -> float:
+    """m: the clamp's centre for a beam of ``length`` in a tank of ``tank_width`` (LIGHT_SIDE_ROOM):
+    centred where the beam fits, else moved away from the light; ValueError if it cannot fit."""
+    x = round(max(0.5 * tank_width, length + LIGHT_SIDE_ROOM), 9)  # to the nm: no 0.0174999...
+    if not x < tank_width - LIGHT_SIDE_ROOM:
+        raise ValueError(f"--lengths: {length:g} m does not fit a {tank_width:g} m tank with "
+                         f"{LIGHT_SIDE_ROOM:g} m of room on the light's side and behind it")
+    return x
+
+
 LAW_NAMES = {"korpas-fit": "Korpas fit", "paper-calibrated": "paper-calibrated", "table": "table law",
              "linear": "linear law"}
 
@@ -158,11 +177,23 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, intensitie
 
         raise SweepError(f"--law: must be one of {', '.join(INTENSITIES)}, got {law!r}")
     js = [float(j) for j in intensities] if intensities else [j / law_scale for j in INTENSITIES[law][mode]]
-    return {"base": str(SCENE), "name": f"fig6_{mode}{'_gravity' if gravity else ''}",
+    ls = [float(v) for v in (lengths or m["lengths"])]
+    spec = {"base": str(SCENE), "name": f"fig6_{mode}{'_gravity' if gravity else ''}",
             "description": f"paper Figs. 6 and 8a ({mode}): lengths x peak intensities, law {law}, "
                            f"scale {law_scale:g}",
-            "grid": {"geometry.beam_length": [float(v) for v in (lengths or m["lengths"])],
-                     "light.peak_intensity": js}, "set": fixed}
+            "grid": {"geometry.beam_length": ls, "light.peak_intensity": js}, "set": fixed}
+    from ngslce.scene import load_scene
+    from ngslce.sweepspec import SweepError
+
+    width = load_scene(SCENE).geometry.tank_width
+    try:
+        xs = [clamp_x(v, width) for v in ls]
+    except ValueError as err:
+        raise SweepError(str(err)) from None
+    if any(x != 0.5 * width for x in xs):  # a long beam off-centre: the clamp goes with the length
+        del spec["grid"]["geometry.beam_length"]
+        spec["zip"] = {"geometry.beam_length": ls, "geometry.clamp_x": xs}
+    return spec
 
 
 def write_sweep(mode: str = "quick", output_dir=".", **options) -> Path:
@@ -245,7 +276,7 @@ def table(sweep_path, output_dir=None) -> list[dict]:
     rows = []
     for case in cases:
         law = case.scene.solid.stretch_law
-        row = {"beam_length_m": case.values["geometry.beam_length"],
+        row = {"beam_length_m": case.values["geometry.beam_length"], "clamp_x_m": case.scene.geometry.clamp_x,
                "peak_intensity_w_m2": case.values["light.peak_intensity"],
                "law": LAW_NAMES.get(law.kind, law.kind), "temperature_scale": law.temperature_scale,
                "gravity": case.scene.gravity is not None,
@@ -279,9 +310,35 @@ def _has_series(path: Path) -> bool:
 
 
 def merged_map_rows(path, rows: list[dict]) -> list[dict]:
-    """``rows`` (short form) and the rows of the CSV at ``path`` of another law or gravity flag: the maps
-    with and without gravity, or of both laws, share doc/data/regime_map.csv."""
-    return merged_rows(path, rows, lambda r: (str(r["law"]), str(r["gravity"]) == "True"))
+    """``rows`` (short form) and the rows of the CSV at ``path`` of another law, gravity flag or length:
+    the maps with and without gravity, of both laws, and runs of some lengths share
+    doc/data/regime_map.csv."""
+    return merged_rows(path, rows, lambda r: (str(r["law"]), str(r["gravity"]) == "True", float(r["length_m"])))
+
+
+def _map_key(row) -> tuple:
+    """A full table row's (law, gravity, length): what a run of some lengths replaces."""
+    return str(row["law"]), str(row["gravity"]) == "True", float(row["beam_length_m"])
+
+
+#: the full table's numeric columns, as plot_fig8 and cell use them
+NUMBER_COLUMNS = ("beam_length_m", "clamp_x_m", "peak_intensity_w_m2", "temperature_scale",
+                  "plain_law_intensity_w_m2", "wall_s", "frequency_hz", "secondary_frequency_hz", "amplitude_mm",
+                  "mode", "mode_share", "cycles", "needed_time_s", "end_time_s")
+
+
+def typed_map_rows(rows: list[dict]) -> list[dict]:
+    """Full table rows, some read back from its CSV (strings), with numbers and flags as :func:`table`
+    gives them (a column a row lacks, e.g. clamp_x_m before 2026-12-24, stays absent)."""
+    def number(v):  # an integer stays one, so that a row read back is written back as it was
+        if isinstance(v, (int, float)):
+            return v
+        text = str(v)
+        return math.nan if text in ("", "nan") else (int(text) if text.lstrip("-").isdigit() else float(text))
+
+    return [{**r, **{k: number(r[k]) for k in NUMBER_COLUMNS if k in r},
+             "gravity": r["gravity"] if isinstance(r["gravity"], bool) else str(r["gravity"]) == "True"}
+            for r in rows]
 
 
 def write_csv(rows: list[dict], path) -> Path:
@@ -327,14 +384,17 @@ def main(argv=None) -> int:
         return 2
     rows = tables(sweeps, args.output_dir)
     folder = DOC_DATA if mode == "full" else Path(args.output_dir)
-    print(write_csv(rows, folder / f"fig8_regime_map{'_gravity' if args.gravity else ''}.csv"))
+    table_path = folder / f"fig8_regime_map{'_gravity' if args.gravity else ''}.csv"
+    # a run of some lengths (--lengths) replaces only their rows: the map keeps the other lengths' runs
+    whole = typed_map_rows(merged_rows(table_path, rows, _map_key)) if args.lengths else rows
+    print(write_csv(whole, table_path))
     shown = merged_map_rows(folder / "regime_map.csv", [{**r, "longest_regime": row.get("longest_regime", "")}
-                                                    for r, row in zip(regime_map_rows(rows), rows)])
+                                                    for r, row in zip(regime_map_rows(whole), whole)])
     short = [{k: r[k] for k in REGIME_MAP_COLUMNS} for r in shown]  # the CSV's columns only
     print(write_csv(short, folder / "regime_map.csv"))
     print(write_csv(merged_thresholds(folder / "thresholds.csv", grid_brackets(short)), folder / "thresholds.csv"))
     (folder / "regime_map_table.md").write_text(markdown_tables(shown))  # doc/results_paper.md includes it
-    for png in [*plot_fig6(rows, args.output_dir), plot_fig8(rows, args.output_dir)]:
+    for png in [*plot_fig6(rows, args.output_dir), plot_fig8(whole, args.output_dir)]:
         print(png)
     if mode == "full" and not args.gravity:  # doc/results_paper.md shows the map
         print(shutil.copy(Path(args.output_dir) / "fig8_regime_map.png", DOC_IMG))

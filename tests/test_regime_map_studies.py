@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 STUDIES = Path(__file__).resolve().parents[1] / "studies"
-VERDICTS = {"static", "oscillating", "complex", "undecided"}
+VERDICTS = {"static", "oscillating", "complex", "intermittent", "undecided"}
 
 
 def load(name):
@@ -61,6 +61,14 @@ def test_regime_map_ci_mode(tmp_path):
     stamps = {r["results"]: (tmp_path / r["results"]).stat().st_mtime_ns for r in rows}
     study.run("ci", tmp_path)
     assert {name: (tmp_path / name).stat().st_mtime_ns for name in stamps} == stamps
+    # a run of one length replaces that length's rows only: the tables keep the 8 mm rows
+    assert study.main(["--ci", "--lengths", "0.006", "--plot-only", "-o", str(tmp_path)]) == 0
+    with open(tmp_path / "fig8_regime_map.csv", newline="") as f:
+        again = list(csv.DictReader(f))
+    eight = [r for r in rows if float(r["beam_length_m"]) == 8e-3]
+    assert len(again) == 4 and [r for r in again if float(r["beam_length_m"]) == 8e-3] == eight
+    with open(tmp_path / "regime_map.csv", newline="") as f:
+        assert len(list(csv.DictReader(f))) == 4
 
 
 def test_regime_map_cells_say_what_the_verdict_says():
@@ -204,3 +212,18 @@ def test_the_quick_and_full_searches_are_valid_sweeps(tmp_path):
     assert onset_file.parent == tmp_path / "o" / regime.ONSET_FOLDER and max(onset) < min(grid)
     assert len(regime.write_sweeps("full", tmp_path / "u", intensities=[1e5])) == 1
     assert len(regime.write_sweeps("quick", tmp_path / "q")) == 1
+
+
+def test_a_beam_too_long_for_the_middle_of_the_tank_stands_off_centre(tmp_path):
+    """The 15 mm beam swings nearly as a rod hinged at the clamp: centred in the 25 mm tank its tip meets
+    the light's wall at ~60 deg. It stands L + LIGHT_SIDE_ROOM from that wall; shorter ones stay centred."""
+    from ngslce.sweepspec import SweepError, load_sweep
+
+    regime = load("fig6_fig8_regime_map")
+    cases = load_sweep(regime.write_sweep("full", tmp_path))[1]
+    where = {c.values["geometry.beam_length"]: c.scene.geometry.clamp_x for c in cases}
+    assert where == {6e-3: 12.5e-3, 8e-3: 12.5e-3, 10e-3: 12.5e-3, 15e-3: 17.5e-3}
+    assert len(cases) == 4 * 6  # lengths and clamps zipped, not crossed
+    assert "geometry.clamp_x" not in regime.sweep_settings("full", lengths=[6e-3, 8e-3])["grid"]
+    with pytest.raises(SweepError, match="--lengths: 0.023"):
+        regime.sweep_settings("full", lengths=[0.023])
