@@ -27,10 +27,10 @@ class RunSummary:
     """Motion of a transient run (SI units)."""
 
     kind: str  # the verdict: a word of ngslce.verdict.WORDS
-    frequency: float  # Hz, of the last regime; nan if it does not cycle
+    frequency: float  # Hz, of the last regime (intermittent: of its first band); nan if it does not cycle
     amplitude: float  # m, half peak-to-peak of the tip's motion along its principal direction, late
     secondary_frequency: float | None  # Hz, the second frequency of a "complex" motion
-    mode: int | None  # dominant cantilever mode of the last regime's motion
+    mode: int | None  # dominant cantilever mode of the motion ``frequency`` is of (Verdict.principal)
     mode_share: float | None  # its fraction of the dynamic deflection
     end_time: float  # s
     verdict: Verdict | None = None  # the verdict with its evidence
@@ -143,7 +143,9 @@ def summarize(path, discard_fraction: float = 0.25) -> RunSummary:
     t = ts["time"]
     judged = judge_series(t, ts["tip_displacement"], ts.get("absorbed_power"), float(res["mesh"]["beam_x2"][-1]),
                           discard_fraction)
-    mode, share = regime_mode(res, judged.regimes[-1], last=True)
+    # the mode of the motion the frequency is of: the last regime's, or an intermittent record's band's
+    principal = judged.principal % len(judged.regimes)
+    mode, share = regime_mode(res, judged.regimes[principal], last=principal == len(judged.regimes) - 1)
     return RunSummary(judged.word, float(judged.frequency), float(judged.amplitude),
                       judged.secondary_frequency, mode, share, float(t[-1]), judged)
 

@@ -100,6 +100,8 @@ class Verdict:
     second_line: float | None = None  # Hz, strongest non-harmonic line above the 5 % floor (complex or not)
     second_line_shares: tuple[float, ...] = ()  # its amplitude / the first's: whole regime, 1st, 2nd half
     record_cycles: Cycles | None = None  # every cycle of the record; a regime's are [first, first + cycles)
+    principal: int = -1  # index in ``regimes`` of the regime frequency and amplitude describe: the last,
+    # or an intermittent record's latest of its first band
     # (0.0: below the floor in that window; a half too short for MIN_CYCLES of the line is left out)
 
     @property
@@ -114,7 +116,10 @@ class Verdict:
 
     def as_text(self) -> str:
         lines = [f"verdict: {self.word} -- {self.reason}"]
-        if self.cycles:
+        if self.word == "intermittent":
+            lines.append(f"motions: {self.frequency:.3f} Hz (its latest spell {1e3 * self.amplitude:.3f} mm) and "
+                         f"{self.secondary_frequency:.3f} Hz; last regime: {self.cycles} cycles")
+        elif self.cycles:
             line = f"last regime: {self.cycles} cycles at {self.frequency:.3f} Hz"
             if self.secondary_frequency is not None:
                 line += f" and {self.secondary_frequency:.3f} Hz"
@@ -267,9 +272,10 @@ def _intermittent(last: Verdict) -> Verdict | None:
                 spells[-1].amplitude)
 
     (f1, a1), (f2, _) = band(first), band(second)
+    principal = max(i for i, k in enumerate(labels) if k == first)
     spells = sum(1 for i, k in enumerate(labels) if i == 0 or k != labels[i - 1])
     return replace(last, word="intermittent", frequency=f1, secondary_frequency=f2, amplitude=a1,
-                   needed_time=0.0, leaning="",
+                   needed_time=0.0, leaning="", principal=principal,
                    reason=f"{spells} spells, back {back} times to motions it left ({f1:.3g} Hz for "
                           f"{time[first]:.2f} s, {f2:.3g} Hz for {time[second]:.2f} s); its last spell "
                           f"alone: {last.word}, {last.reason}")

@@ -101,7 +101,8 @@ def summary(path) -> dict:
     law = loads_scene(res["scene"]).solid.stretch_law
     summarized = summarize(path)
     row = summarized.as_row()
-    keep = ("verdict", "reason", "frequency_hz", "amplitude_mm", "mode", "mode_share", "cycles", "envelope",
+    keep = ("verdict", "reason", "frequency_hz", "secondary_frequency_hz", "amplitude_mm", "mode", "mode_share",
+            "cycles", "envelope",
             "a_inf_mm", "a_inf_sigma_mm", "needed_time_s", "end_time_s")
     out = {"law": law.kind, "scale": law.temperature_scale, "dofs": int(res["model"]["attrs"]["dofs"]),
            "wall_s": float(res["model"]["attrs"].get("wall_time_s", sum(res["timeseries"]["wall_time"]))),
@@ -123,13 +124,21 @@ def summary(path) -> dict:
     return out
 
 
+def _motion(r: dict) -> str:
+    """What frequency and amplitude are of: the last regime, or an intermittent record's two bands."""
+    if r["verdict"] == "intermittent":
+        return (f"motions {r['frequency_hz']:.3f} Hz (latest spell {r['amplitude_mm']:.3f} mm) and "
+                f"{r['secondary_frequency_hz']:.3f} Hz")
+    return f"last regime {r['cycles']} cycles at {r['frequency_hz']:.3f} Hz, {r['amplitude_mm']:.3f} mm"
+
+
 def table(r: dict, level: str) -> str:
     """The run's verdict and regimes as Markdown."""
     mode = "-" if r["mode"] is None else f"{r['mode']} ({r['mode_share']:.2f})"
     lines = [f"The {r['law']} law (s = {r['scale']:g}) over {r['end_time_s']:.3g} s on the {level} level "
-             f"({r['dofs']} dofs, {r['wall_s']:.0f} s): verdict **{r['verdict']}** -- {r['reason']}; last "
-             f"regime {r['cycles']} cycles at {r['frequency_hz']:.3f} Hz, {r['amplitude_mm']:.3f} mm, mode "
-             f"{mode}. Large cycles after the release: {r['large_cycles'] or 'none'}. Regimes:", ""]
+             f"({r['dofs']} dofs, {r['wall_s']:.0f} s): verdict **{r['verdict']}** -- {r['reason']}; "
+             f"{_motion(r)}, mode {mode}. Large cycles after the release: {r['large_cycles'] or 'none'}. "
+             "Regimes:", ""]
     return "\n".join(lines + [f"- {x}" for x in r["regime_split"]]) + "\n"
 
 
