@@ -145,7 +145,7 @@ LAW_NAMES = {"korpas-fit": "Korpas fit", "paper-calibrated": "paper-calibrated",
 
 # %%
 def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, intensities=None, lengths=None,
-                   law: str = LAW, gravity: bool = False) -> dict:
+                   law: str = LAW, gravity: bool = False, max_end_time: float | None = None) -> dict:
     """The sweep file of a mode as a dict: the base scene, the [grid] and the [set] fields.
 
     Parameters
@@ -161,6 +161,9 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, intensitie
         ``solid.stretch_law.kind``.
     gravity : bool
         Weight and buoyancy on (the scene's ``[gravity]`` table, along -y; Fig. 9's question).
+    max_end_time : float, optional
+        Full mode: the longest run (s) while undecided (default twice the end time). A finished case
+        asked for more goes on from its checkpoint.
     """
     m = MODES[mode]
     fixed = {f"mesh.{k}": v for k, v in m["mesh"].items()}
@@ -168,13 +171,18 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, intensitie
                   "solid.stretch_law.temperature_scale": float(law_scale),
                   "output.snapshot_interval": SNAPSHOT_INTERVAL, "output.png": False,
                   "output.fields_every": 0, **m.get("extra", {})})  # the plots need outlines only
+    from ngslce.sweepspec import SweepError
+
     if m.get("until_decided"):
-        fixed.update({"analysis.until_decided": True, "analysis.max_end_time": m["max_end_time"]})
+        longest = m["max_end_time"] if max_end_time is None else float(max_end_time)
+        if not m["end_time"] <= longest <= 60.0:
+            raise SweepError(f"--max-end-time: must lie in [{m['end_time']:g}, 60] s, got {max_end_time!r}")
+        fixed.update({"analysis.until_decided": True, "analysis.max_end_time": longest})
+    elif max_end_time is not None:
+        raise SweepError(f"--max-end-time: used only in full mode (its runs go on until decided), not {mode!r}")
     if gravity:
         fixed["gravity.enabled"] = True
     if law not in INTENSITIES:
-        from ngslce.sweepspec import SweepError
-
         raise SweepError(f"--law: must be one of {', '.join(INTENSITIES)}, got {law!r}")
     js = [float(j) for j in intensities] if intensities else [j / law_scale for j in INTENSITIES[law][mode]]
     ls = [float(v) for v in (lengths or m["lengths"])]
@@ -183,7 +191,6 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, intensitie
                            f"scale {law_scale:g}",
             "grid": {"geometry.beam_length": ls, "light.peak_intensity": js}, "set": fixed}
     from ngslce.scene import load_scene
-    from ngslce.sweepspec import SweepError
 
     width = load_scene(SCENE).geometry.tank_width
     try:
@@ -363,6 +370,8 @@ def main(argv=None) -> int:
     parser.add_argument("--intensities", type=float, nargs="+", help="peak intensities J_o (W/m^2)")
     parser.add_argument("--lengths", type=float, nargs="+", help="beam lengths (m)")
     parser.add_argument("--gravity", action="store_true", help="weight and buoyancy on (Fig. 9's question)")
+    parser.add_argument("--max-end-time", type=float, help="full mode: the longest run in s while undecided "
+                        f"(default {2 * FULL_END_TIME:g})")
     parser.add_argument("--workers", type=int, help="worker processes (0: in this process)")
     parser.add_argument("--scheduler", help="address of a running dask scheduler")
     parser.add_argument("--plot-only", action="store_true", help="no runs: table and plots of existing files")
@@ -372,7 +381,7 @@ def main(argv=None) -> int:
     from ngslce.sweepspec import SweepError
 
     options = {"law_scale": args.law_scale, "intensities": args.intensities, "lengths": args.lengths,
-               "law": args.law, "gravity": args.gravity}
+               "law": args.law, "gravity": args.gravity, "max_end_time": args.max_end_time}
     try:
         if not args.law_scale > 0:
             raise SweepError(f"--law-scale: must be > 0, got {args.law_scale!r}")

@@ -227,3 +227,13 @@ def test_a_beam_too_long_for_the_middle_of_the_tank_stands_off_centre(tmp_path):
     assert "geometry.clamp_x" not in regime.sweep_settings("full", lengths=[6e-3, 8e-3])["grid"]
     with pytest.raises(SweepError, match="--lengths: 0.023"):
         regime.sweep_settings("full", lengths=[0.023])
+
+
+def test_the_map_runs_longer_when_asked(tmp_path, capsys):
+    """--max-end-time: the 1.2 Hz swings of the 15 mm beam hold 4 cycles in the default 4 s, 6 needed."""
+    regime = load("fig6_fig8_regime_map")
+    assert regime.sweep_settings("full", max_end_time=8.0)["set"]["analysis.max_end_time"] == 8.0
+    assert regime.sweep_settings("full")["set"]["analysis.max_end_time"] == 2 * regime.FULL_END_TIME
+    for argv in (["--ci", "--max-end-time", "8"], ["--full", "--max-end-time", "1"]):
+        assert regime.main([*argv, "-o", str(tmp_path)]) == 2
+        assert "--max-end-time" in capsys.readouterr().err
