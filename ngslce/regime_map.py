@@ -16,6 +16,45 @@ import numpy as np
 
 from .verdict import SELF_OSCILLATING
 
+#: m: the light-side room a beam needs beyond its length. The heating is concentrated at the clamp
+#: (sigma = 0.265 mm), so the beam swings nearly as a rod hinged there and its tip comes ~L towards the
+#: light at a quarter turn; centred in the paper's 25 mm tank (Table 1: D) a 15 mm beam reaches the wall
+#: at ~60 deg (the first full map, 2026-12-23: every 15 mm run from 8,000 mW/cm^2 up "failed" there).
+#: The paper gives the clamp's place in neither direction, so a beam longer than half the tank less
+#: this room stands off-centre, away from the light, with L + LIGHT_SIDE_ROOM to the light's wall
+LIGHT_SIDE_ROOM = 2.5e-3
+
+
+def clamp_x(length: float, tank_width: float) -> float:
+    """m: the clamp's centre for a beam of ``length`` (m) in a tank of ``tank_width`` (m), the light
+    from x = 0: centred where the beam fits (LIGHT_SIDE_ROOM), else moved away from the light.
+    ValueError, naming --lengths, if even that leaves less than LIGHT_SIDE_ROOM behind it."""
+    x = round(max(0.5 * tank_width, length + LIGHT_SIDE_ROOM), 9)  # to the nm: no 0.0174999...
+    if not x < tank_width - LIGHT_SIDE_ROOM:
+        raise ValueError(f"--lengths: {length:g} m does not fit a {tank_width:g} m tank with "
+                         f"{LIGHT_SIDE_ROOM:g} m of room on the light's side and behind it")
+    return x
+
+
+def clamped_by_length(spec: dict, base_scene) -> dict:
+    """The sweep ``spec`` (a dict as written to a sweep file) with each length's clamp position: where
+    any of its ``geometry.beam_length`` grid values stands off-centre (:func:`clamp_x`), lengths and
+    clamps move from [grid] to [zip], varied together. SweepError for a length that does not fit."""
+    from .scene import load_scene
+    from .sweepspec import SweepError
+
+    lengths = spec["grid"]["geometry.beam_length"]
+    width = load_scene(base_scene).geometry.tank_width
+    try:
+        xs = [clamp_x(v, width) for v in lengths]
+    except ValueError as err:
+        raise SweepError(str(err)) from None
+    if all(x == 0.5 * width for x in xs):
+        return spec
+    grid = {k: v for k, v in spec["grid"].items() if k != "geometry.beam_length"}
+    return {**spec, "grid": grid, "zip": {"geometry.beam_length": list(lengths), "geometry.clamp_x": xs}}
+
+
 #: the columns of doc/data/regime_map.csv (one row per case, any study of the maps): name -> the map
 #: study's column (None: the gravity flag, given)
 REGIME_MAP_COLUMNS = {"law": "law", "length_m": "beam_length_m", "intensity_w_m2": "peak_intensity_w_m2",

@@ -74,8 +74,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ngslce.regime_map import (REGIME_MAP_COLUMNS, cell, grid_brackets, markdown_tables,  # noqa: F401 - cell: API
-                               merged_rows, merged_thresholds, plot_fig6, plot_fig8, regime_map_rows)
+from ngslce.regime_map import (LIGHT_SIDE_ROOM, REGIME_MAP_COLUMNS, cell, clamp_x,  # noqa: F401 - API
+                               clamped_by_length, grid_brackets, markdown_tables, merged_rows, merged_thresholds,
+                               plot_fig6, plot_fig8, regime_map_rows)
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
@@ -120,25 +121,6 @@ MODES = {
            "mesh": {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3, "solid_order": 2},
            "extra": {"solver.compile": "plain", "time.tolerance": 1e-2}},
 }
-# m: the light-side room a beam needs beyond its length. The heating is concentrated at the clamp
-# (sigma = 0.265 mm), so the beam swings nearly as a hinged rod and its tip comes ~L towards the light
-# at a quarter turn; centred in the paper's 25 mm tank (Table 1: D) a 15 mm beam reaches the wall at
-# ~60 deg (the first full map, 2026-12-23: every 15 mm run from 8,000 mW/cm^2 up "failed" there). The
-# paper gives the clamp's place in neither direction, so a beam longer than half the tank less this
-# room stands off-centre, away from the light, with L + LIGHT_SIDE_ROOM to the light's wall
-LIGHT_SIDE_ROOM = 2.5e-3
-
-
-def clamp_x(length: float, tank_width: float) -> float:
-    """m: the clamp's centre for a beam of ``length`` in a tank of ``tank_width`` (LIGHT_SIDE_ROOM):
-    centred where the beam fits, else moved away from the light; ValueError if it cannot fit."""
-    x = round(max(0.5 * tank_width, length + LIGHT_SIDE_ROOM), 9)  # to the nm: no 0.0174999...
-    if not x < tank_width - LIGHT_SIDE_ROOM:
-        raise ValueError(f"--lengths: {length:g} m does not fit a {tank_width:g} m tank with "
-                         f"{LIGHT_SIDE_ROOM:g} m of room on the light's side and behind it")
-    return x
-
-
 LAW_NAMES = {"korpas-fit": "Korpas fit", "paper-calibrated": "paper-calibrated", "table": "table law",
              "linear": "linear law"}
 
@@ -190,17 +172,7 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, intensitie
             "description": f"paper Figs. 6 and 8a ({mode}): lengths x peak intensities, law {law}, "
                            f"scale {law_scale:g}",
             "grid": {"geometry.beam_length": ls, "light.peak_intensity": js}, "set": fixed}
-    from ngslce.scene import load_scene
-
-    width = load_scene(SCENE).geometry.tank_width
-    try:
-        xs = [clamp_x(v, width) for v in ls]
-    except ValueError as err:
-        raise SweepError(str(err)) from None
-    if any(x != 0.5 * width for x in xs):  # a long beam off-centre: the clamp goes with the length
-        del spec["grid"]["geometry.beam_length"]
-        spec["zip"] = {"geometry.beam_length": ls, "geometry.clamp_x": xs}
-    return spec
+    return clamped_by_length(spec, SCENE)
 
 
 def write_sweep(mode: str = "quick", output_dir=".", **options) -> Path:

@@ -165,14 +165,18 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=No
 
         raise SweepError(f"--law: must be one of {', '.join(BRACKETS)}, got {law!r}")
     low, high = bracket if bracket else (j / law_scale for j in (CI_BRACKETS if mode == "ci" else BRACKETS)[law])
-    return {"base": str(SCENE), "name": f"fig9_{mode}",
-            "description": f"paper Fig. 9 ({mode}): threshold intensity per length, gravity off/on, law {law}, "
-                           f"s = {law_scale:g}",
-            "grid": {"geometry.beam_length": [float(v) for v in (lengths or m["lengths"])],
-                     "gravity.enabled": [False, True]},
-            "set": fixed,
-            "threshold": {"field": "light.peak_intensity", "low": float(low), "high": float(high),
-                          "rel_tol": m["rel_tol"] if rel_tol is None else float(rel_tol)}}
+    from ngslce.regime_map import clamped_by_length
+
+    # a beam too long for the middle of the tank stands off-centre, as in the map (ngslce.regime_map.clamp_x)
+    return clamped_by_length({"base": str(SCENE), "name": f"fig9_{mode}",
+                              "description": f"paper Fig. 9 ({mode}): threshold intensity per length, gravity "
+                                             f"off/on, law {law}, s = {law_scale:g}",
+                              "grid": {"geometry.beam_length": [float(v) for v in (lengths or m["lengths"])],
+                                       "gravity.enabled": [False, True]},
+                              "set": fixed,
+                              "threshold": {"field": "light.peak_intensity", "low": float(low), "high": float(high),
+                                            "rel_tol": m["rel_tol"] if rel_tol is None else float(rel_tol)}},
+                             SCENE)
 
 
 def write_sweep(mode: str = "quick", output_dir=".", **options) -> Path:

@@ -227,6 +227,9 @@ def test_a_beam_too_long_for_the_middle_of_the_tank_stands_off_centre(tmp_path):
     assert "geometry.clamp_x" not in regime.sweep_settings("full", lengths=[6e-3, 8e-3])["grid"]
     with pytest.raises(SweepError, match="--lengths: 0.023"):
         regime.sweep_settings("full", lengths=[0.023])
+    # the Fig. 9 search puts each length where the map does
+    search = load("fig9_gravity_threshold").sweep_settings("full")
+    assert dict(zip(search["zip"]["geometry.beam_length"], search["zip"]["geometry.clamp_x"])) == where
 
 
 def test_the_map_runs_longer_when_asked(tmp_path, capsys):
