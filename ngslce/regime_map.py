@@ -345,7 +345,7 @@ def plot_fig8(rows, output_dir=".") -> Path:
         bar.ax.tick_params(labelsize=6)
         bar.set_label("Hz, " + {None: "mode not resolved", 3: "mode >= 3"}.get(key, f"mode {key}"), fontsize=7)
     ax.set_title("Fig. 8a: frequency and mode of each run's last regime\ngrey: static; hatched: undecided "
-                 "(+ the simulated time it needs); split: complex, both frequencies", fontsize=8)
+                 "(+ the simulated time it needs); split: complex or intermittent, both frequencies", fontsize=8)
     fig.tight_layout()
     path = Path(output_dir) / "fig8_regime_map.png"
     fig.savefig(path, dpi=120)

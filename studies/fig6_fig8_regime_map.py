@@ -11,7 +11,8 @@
 #
 # **What it shows.** The paper's parametric study: beams of L = 6, 8, 10 and 15 mm, each under a range of
 # peak intensities J_o, on the Fig. 5 scene (`studies/scenes/fig5.toml`: Table 1, submerged, the light
-# sheet near the clamp, self-shadowing, no gravity). Fig. 6: per (L, J_o) a few snapshots of the beam
+# sheet near the clamp, self-shadowing, no gravity; a beam too long for the middle of the 25 mm tank, the
+# 15 mm one, stands off-centre away from the light: `ngslce.regime_map.clamp_x`). Fig. 6: per (L, J_o) a few snapshots of the beam
 # over the last quarter of the run (a) and the tip's vertical displacement over time (b). Fig. 8a: per
 # (L, J_o) the frequency (colour) and the cantilever mode (one colour map per mode) of the run's last
 # regime; static cells grey; a "complex" cell split in two triangles with both frequencies; an
@@ -42,7 +43,7 @@
 #
 # | mode | lengths | intensities (s = 1): paper-calibrated / Korpas fit | mesh | end time |
 # |---|---|---|---|---|
-# | full | 6, 8, 10, 15 mm | 1.2e5-2e5 (6) and 6e4-1e5 (3, `onset/`) / 2.5e5-7e5 W/m^2 (8) | default level (10.6k dofs at 6 mm) | 2 s, until decided (at most 4 s) |
+# | full | 6, 8, 10, 15 mm | 1.2e5-2e5 (6) and 6e4-1e5 (3, `onset/`) / 2.5e5-7e5 W/m^2 (8) | default level (10.6k dofs at 6 mm) | 2 s, until decided (at most 4 s; `--max-end-time`) |
 # | quick | 6, 8, 10, 15 mm | 1.4e5, 1.8e5, 2e5 / 2.5e5, 4e5, 6e5 W/m^2 | 12 along, fluid 4 mm (7.2k dofs at 6 mm) | 2 s |
 # | ci | 6, 8 mm | 7e3, 3.5e4 / 2e4, 1e5 W/m^2 | 8 along, order 2, fluid 6 mm | 0.02 s |
 #
