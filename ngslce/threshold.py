@@ -47,6 +47,12 @@ class Bracket:
     def threshold(self) -> float:
         return 0.5 * (self.low + self.high)
 
+    def shown(self) -> tuple[float | None, float | None]:
+        """The bracket's ends that runs have shown to be ends: ``low`` if it was static, ``high`` if it
+        self-oscillated (None where the run was undecided, of the other side, or never made)."""
+        return (self.low if self.evaluated.get(self.low) in BELOW else None,
+                self.high if self.evaluated.get(self.high) in ABOVE else None)
+
     def next_value(self) -> float | None:
         """The next value to evaluate, or None when the search has ended."""
         if self.status != "searching":
@@ -154,9 +160,10 @@ def run_threshold(sweep_path, out_dir, scheduler=None, workers=None, progress=Tr
         writer = csv.writer(f)
         fields = list(settings["axes"])
         writer.writerow(fields + ["threshold", "bracket_low", "bracket_high", "status", "runs", "reason"])
-        for (values, _), b in zip(rows, brackets):
+        for (values, _), b in zip(rows, brackets):  # an end no run has shown is left empty: not a bracket
+            low, high = ("" if end is None else end for end in b.shown())
             writer.writerow([values[k] for k in fields] + [b.threshold if b.status == "converged" else "",
-                                                           b.low, b.high, b.status, len(b.evaluated), b.reason])
+                                                           low, high, b.status, len(b.evaluated), b.reason])
     return path
 
 

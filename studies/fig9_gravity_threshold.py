@@ -306,8 +306,11 @@ def plot(rows, output_dir=".") -> Path:
             ax.plot([xi, xi], [r["bracket_low_w_m2"], r["bracket_high_w_m2"]], color=colour, lw=3, alpha=0.35,
                     label=None if gravity in seen else f"final bracket, {label}")
             seen.add(gravity)
-            if r["status"] != "converged":
-                ax.annotate(r["status"], (xi, r["bracket_high_w_m2"]), textcoords="offset points",
+            runs = [item.split(": ") for item in filter(None, r["evaluations"].split("; "))]
+            if r["status"] != "converged":  # above the bracket, or above the runs where it has no top
+                top = r["bracket_high_w_m2"]
+                top = top if np.isfinite(top) else max((float(j) for j, _ in runs), default=math.nan)
+                ax.annotate(r["status"], (xi, top), textcoords="offset points",
                             xytext=(0, 4), ha="center", fontsize=7, color=colour)
             for item in filter(None, r["evaluations"].split("; ")):
                 j, word = item.split(": ")
@@ -319,7 +322,7 @@ def plot(rows, output_dir=".") -> Path:
     twin = ax.secondary_yaxis("right", functions=(lambda j: 0.1 * j, lambda m: 10 * m))
     twin.set_ylabel("J_o (mW/cm²)")
     ax.set_title("Fig. 9: threshold of self-oscillation (markers: runs; o static, ● oscillating, "
-                 "◆ complex, x undecided)", fontsize=8)
+                 "◆ complex, ■ intermittent, x undecided)", fontsize=8)
     ax.legend(fontsize=7, loc="best")
     fig.tight_layout()
     path = Path(output_dir) / "fig9_thresholds.png"

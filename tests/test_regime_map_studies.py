@@ -129,9 +129,9 @@ def test_gravity_threshold_ci_mode(tmp_path):
     assert sorted((float(r["beam_length_m"]), r["gravity"]) for r in rows) == [
         (6e-3, "False"), (6e-3, "True"), (8e-3, "False"), (8e-3, "True")]
     for r in rows:
-        low, high = float(r["bracket_low_w_m2"]), float(r["bracket_high_w_m2"])
-        assert low < high and (low, high) == (7e3, 3.5e4)
-        assert r["status"] in {"converged", "no bracket", "undecided"}
+        # the high end's run does not self-oscillate in 0.02 s: it is no end of a bracket, left empty
+        low, high = float(r["bracket_low_w_m2"]), float(r["bracket_high_w_m2"] or "nan")
+        assert low == 7e3 and math.isnan(high) and r["status"] in {"no bracket", "undecided"}
         runs = [item.split(": ") for item in r["evaluations"].split("; ")]
         assert int(r["runs"]) == len(runs) >= 1
         assert all(word in VERDICTS for _, word in runs)

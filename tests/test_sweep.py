@@ -130,6 +130,11 @@ def test_bisection_reports_a_bracket_that_does_not_bracket():
     undecided = bisect(lambda v: "undecided" if 2e5 < v < 4e5 else ("static" if v < 3e5 else "oscillating"),
                        1e5, 6e5)
     assert undecided.status == "undecided" and undecided.low == 1e5 and undecided.high == 6e5
+    assert undecided.shown() == (1e5, 6e5)  # both ends were run and are ends; the midpoint was undecided
+    # an undecided or wrong-sided end is no end of a bracket: thresholds.csv leaves it empty
+    assert bisect(lambda v: "undecided", 1e5, 6e5).shown() == (None, None)
+    assert bisect(lambda v: "static", 1e5, 6e5).shown() == (1e5, None)
+    assert bisect(lambda v: "intermittent" if v > 3e5 else "static", 1e5, 6e5).shown()[1] is not None
 
 
 def test_the_command_refuses_a_bad_sweep_in_one_line(tmp_path):
