@@ -55,7 +55,10 @@
 # 105,000-106,875 W/m^2 without gravity, 93,750-95,625 with it: gravity lowers the onset by 11 %.
 # Above it, without gravity, a small 23 Hz edge oscillation after one or two large swings and a
 # rest; with gravity, sustained large swings at 1.1-2.2 Hz. With the 4 s cap the search stopped
-# undecided at both rows: the swings hold only 5 cycles in 4 s. 15 mm is not run: it reaches the wall.
+# undecided at both rows: the swings hold only 5 cycles in 4 s. **15 mm (2026-12-24, off-centre as in
+# the map; `--lengths 0.015 --bracket 8e4 1.2e5 --max-end-time 8`):** both rows stop undecided at
+# 80,000 W/m^2 after 8 s -- a slow unshadowed sway without gravity, five shadowed 0.87 Hz cycles with
+# it (leaning oscillating) -- so a 15 mm search needs a lower low end and longer runs.
 # **6 and 8 mm to 1 % (2026-12-24; `--bracket 8.75e4 9e4 --rel-tol 0.01`, `--bracket 9.75e4 1e5
 # --rel-tol 0.01 --max-end-time 8`, going on from the 3 % runs):** 89,375-90,000 and 99,375-100,000
 # W/m^2 without gravity, 87,500-88,125 and 98,125-98,750 with it: gravity lowers the onset by 1.4-2.8
@@ -258,10 +261,14 @@ def table(sweep_path, output_dir=None) -> list[dict]:
 
 def threshold_rows(rows: list[dict]) -> list[dict]:
     """The table in the columns of doc/data/thresholds.csv: law, length_m, gravity, threshold_w_m2,
-    bracket_low, bracket_high (W/m^2; no threshold where the search did not converge)."""
+    bracket_low, bracket_high (W/m^2; no threshold where the search did not converge, no end where no run
+    showed one: empty, as the grid's rows leave them)."""
+    def end(v):
+        return v if isinstance(v, (int, float)) and math.isfinite(v) else ""
+
     return [{"law": r["law"], "length_m": r["beam_length_m"], "gravity": r["gravity"],
              "threshold_w_m2": r["threshold_w_m2"] if r["status"] == "converged" else "",
-             "bracket_low": r["bracket_low_w_m2"], "bracket_high": r["bracket_high_w_m2"],
+             "bracket_low": end(r["bracket_low_w_m2"]), "bracket_high": end(r["bracket_high_w_m2"]),
              "method": "bisection", "between": "", "static_above": ""} for r in rows]
 
 
@@ -310,8 +317,8 @@ def plot(rows, output_dir=".") -> Path:
             if r["status"] != "converged":  # above the bracket, or above the runs where it has no top
                 top = r["bracket_high_w_m2"]
                 top = top if np.isfinite(top) else max((float(j) for j, _ in runs), default=math.nan)
-                ax.annotate(r["status"], (xi, top), textcoords="offset points",
-                            xytext=(0, 4), ha="center", fontsize=7, color=colour)
+                ax.annotate(r["status"], (xi, top), textcoords="offset points", xytext=(0, 4),
+                            ha="left" if gravity else "right", fontsize=7, color=colour)  # side by side
             for item in filter(None, r["evaluations"].split("; ")):
                 j, word = item.split(": ")
                 marker, face = MARKERS.get(word, ("+", None))
