@@ -51,12 +51,16 @@
 # 8 mm 8,000-12,000; above it a converged small second/third-mode oscillation at the shadow's edge (6 mm:
 # 26.7-30.8 Hz, rising with J_o), large first-mode shadowed swings (6 mm at 18,000: 8.1 Hz, 1.61 mm,
 # sustained) whose frequency falls with the length (8 mm ~5.9 Hz, 10 mm ~3.5 Hz), or both in turn; the
-# 15 mm beam reaches the tank's wall (contact is not modelled: "failed"). Many cells end "undecided"
-# on a new last regime after long sustained ones: the Markdown table gives each run's longest regime.
-# Four cells were stopped part-way and one not run (the sweep resumes them).
+# 15 mm beam, centred, reached the tank's wall (contact is not modelled: "failed"). Many cells end
+# "undecided" on a new last regime after long sustained ones: the Markdown table gives each run's
+# longest regime. Four cells were stopped part-way and one not run (the sweep resumes them).
+# **15 mm off-centre (2026-12-24, `--lengths 0.015 --max-end-time 8`):** large first-mode shadowed
+# swings of 5.2-5.4 mm at every intensity, 0.65-1.32 Hz rising with J_o, mostly with a 2.35-2.42 Hz
+# line: complex at 14,000 and 20,000 mW/cm^2, oscillating at 16,000, undecided at the other three.
 #
 # **Cost (measured, 2 single-threaded workers, 2 cores).** full: 112 min for the 36 cells (stopped
 # twice and resumed), 2-19 min per completed cell, 2.97 h of step time in all (doc/results_paper.md);
+# the 15 mm row to 8 s: 94 min of step time, ~40 min on the two workers;
 # ci: 4 cases of 3-6 s (~20 s in all). A remesh costs its meshing and transfer only: the compiled-code
 # cache (ngslce/compiled.py) keeps the forms, so a worker's later cases do not recompile either.
 # Run: `python studies/fig6_fig8_regime_map.py [--ci | --full] [--law KIND] [--law-scale S] [--intensities J ...]
