@@ -12,7 +12,7 @@ Usage::
                                             the field record nearest to T s (default: the last)
     ngslce animate RESULTS.h5 [-o out.gif]  an animation of the field records (.gif, or .mp4 with ffmpeg)
     ngslce analyze RESULTS.h5               verdict on a transient run's motion (static, oscillating,
-                                            complex or undecided) with its evidence and mode
+                                            complex, intermittent or undecided) with its evidence and mode
     ngslce sweep SWEEP.toml -o DIR [--workers N | --scheduler ADDRESS] [--retry-failed]
                                             every case of a sweep file on a dask cluster, resumable;
                                             DIR/summary.csv and summary.nc (doc/sweeps.md)

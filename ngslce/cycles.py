@@ -305,25 +305,45 @@ def split_regimes(cycles: Cycles, t_begin: float, t_end: float) -> list[Regime]:
 def motion_families(regimes: list[Regime]) -> list[int]:
     """A label per regime: the same label for regimes of one kind of motion, rest (label 0) or cycles
     within one frequency band (1, 2, ... from the slowest). The cycling regimes' frequencies, sorted,
-    are one band while neighbours lie within PERIOD_JUMP of each other -- the factor that splits
-    regimes -- so a band is what a record keeps returning to (e.g. 7-9 Hz shadowed swings, 79-92 Hz
-    chatter), however its spells were split."""
+    start a new band at a gap of more than BAND_GAP between neighbours, or where the band would grow
+    wider than PERIOD_JUMP (the factor that splits regimes) from its slowest: a band is what a record
+    keeps returning to (79-92 Hz chatter spells, 7-9 Hz shadowed swings), however its spells were split,
+    and neither a ladder of transitional regimes (30, 42, 60, 85 Hz) nor two motions a third apart
+    (the convergence study's 29-58 and 79-99 Hz spells) join into one."""
     cycling = sorted({r.frequency for r in regimes if r.kind == "cycles"})
-    band, labels = {}, 0
+    band, labels, lowest = {}, 0, 0.0
     for i, f in enumerate(cycling):
-        if i == 0 or f > PERIOD_JUMP * cycling[i - 1]:
-            labels += 1
+        if not labels or f > BAND_GAP * cycling[i - 1] or f > PERIOD_JUMP * lowest:
+            labels, lowest = labels + 1, f
         band[f] = labels
     return [band[r.frequency] if r.kind == "cycles" else 0 for r in regimes]
 
 
+#: a gap between neighbouring regime frequencies (sorted) that separates two motions: the spells of one
+#: motion seen so far spread by <= 16 % (the fine Fig. 5 cell's 79-92 Hz spells, sorted ~2-5 % apart),
+#: distinct ones lie >= 34 % apart (its 29.7 and 39.9 Hz; the convergence study's 58 and 79 Hz)
+BAND_GAP = 1.25
+
+
+def spells(labels: list[int]) -> list[int]:
+    """The record's spells of cycling: its cycling labels (rest, 0, left out) with repeats merged -- a
+    regime split off by its shadowing, or a pause between two of the same motion, is no new spell."""
+    out: list[int] = []
+    for label in labels:
+        if label and (not out or out[-1] != label):
+            out.append(label)
+    return out
+
+
 def returns(labels: list[int]) -> int:
-    """How many times a record comes back to a motion it left: regimes whose label was seen before,
-    with another in between (a regime of the same motion split off by its shadowing is no return)."""
-    return sum(1 for i in range(1, len(labels)) if labels[i] != labels[i - 1] and labels[i] in labels[:i - 1])
+    """How many times a record comes back to a cycling motion it left: spells (:func:`spells`) whose
+    band was seen before, another in between. Rest is no motion to come back to: cycles, a pause, the
+    same cycles is one spell, and A, rest, B, rest, B one change."""
+    seq = spells(labels)
+    return sum(1 for i in range(1, len(seq)) if seq[i] in seq[:i - 1])
 
 
-__all__ = ["Cycles", "Regime", "find_cycles", "motion_families", "returns", "shadow_flags", "split_regimes",
+__all__ = ["BAND_GAP", "Cycles", "Regime", "find_cycles", "motion_families", "returns", "shadow_flags", "spells", "split_regimes",
            "HYSTERESIS", "PERIOD_JUMP", "REST_PERIODS", "SHADOW_LEVEL"]
 
 

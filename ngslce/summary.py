@@ -1,8 +1,8 @@
 """What a run did, from its results file alone: the verdict on its motion, its frequency, amplitude, mode.
 
 Reads the tip's displacement (along the principal direction of its late motion), the absorbed power
-and the snapshots of a transient results file. The verdict -- static, oscillating, complex or
-undecided, with its evidence and, when undecided, the further simulated time it needs -- is
+and the snapshots of a transient results file. The verdict -- static, oscillating, complex,
+intermittent or undecided, with its evidence and, when undecided, the further simulated time it needs -- is
 :func:`ngslce.verdict.verdict`'s on the tip's motion (the power tells it which cycles were shadowed).
 The dominant cantilever mode (:func:`ngslce.modeshape.classify_mode`) is taken from the tangent angle of
 the centre line along the reference arclength (the mean of the back and front outline samples at the
@@ -29,7 +29,7 @@ class RunSummary:
     kind: str  # the verdict: a word of ngslce.verdict.WORDS
     frequency: float  # Hz, of the last regime (intermittent: of its first band); nan if it does not cycle
     amplitude: float  # m, half peak-to-peak of the tip's motion along its principal direction, late
-    secondary_frequency: float | None  # Hz, the second frequency of a "complex" motion
+    secondary_frequency: float | None  # Hz, the second frequency of a "complex" or "intermittent" motion
     mode: int | None  # dominant cantilever mode of the motion ``frequency`` is of (Verdict.principal)
     mode_share: float | None  # its fraction of the dynamic deflection
     end_time: float  # s

@@ -37,15 +37,17 @@ Method
        else), and a likelihood-ratio test at ~3 sigma rejects one of them -- "static" or "oscillating"
        -- or neither: "undecided". A motion that stopped less than REST_PERIODS periods ago is
        undecided too (a pause, or the end?).
-    5. A record that keeps coming back to motions it left is "intermittent" unless its last regime is
-       rest, or decided "oscillating" or "complex" on its own over more than ``SETTLED`` times its
-       motion's longest earlier spell (it has settled there): its regimes are grouped into bands of
-       one motion (:func:`ngslce.cycles.motion_families`: rest, or cycles within PERIOD_JUMP in
-       frequency), it returns to a band it left at least ``MIN_RETURNS`` times, its last spell is such
-       a return, and it cycles in two bands at least (the fine level's Fig. 5 cell: spells of 3-12
+    5. A record that keeps coming back to motions it left is "intermittent" when steps 1-4 leave its
+       last regime undecided, or decided "oscillating" or "complex" on a spell no longer than
+       ``SETTLED`` times that motion's longest earlier spell (else the beam has settled there); a last
+       regime of rest, shown to decay to rest or stopped is never replaced. Its regimes are grouped
+       into bands of one motion (:func:`ngslce.cycles.motion_families`: cycles within PERIOD_JUMP in
+       frequency of the band's slowest) and into spells (:func:`ngslce.cycles.spells`: consecutive
+       regimes of one band, rest left out); it comes back to a band it left at least ``MIN_RETURNS``
+       times and its last spell is such a return (the fine level's Fig. 5 cell: spells of 3-12
        cycles at 29.7, 40-45 and 79-92 Hz for 1.5 s, which steps 1-4 judge on the last spell only:
        "undecided, n cycles, 6 needed" however long it runs). Its frequencies are the two bands it
-       spends most time in, the first with its latest spell's amplitude.
+       spends most time in, the first with the amplitude of its latest spell's last regime.
 
 Time needed
     When undecided, the best-fitting envelope is continued cycle by cycle (its scatter kept at the
@@ -68,7 +70,7 @@ from .cycles import (PERIOD_JUMP, REST_PERIODS, Cycles, Regime, find_cycles, mot
 from .envelope import MIN_CYCLES, Judgement, describe, fit_window, judge, needed_cycles
 
 #: every verdict word, and those that say the beam self-oscillates (a threshold's upper side)
-WORDS = ("static", "oscillating", "complex", "intermittent", "undecided")
+WORDS = ("static", "oscillating", "complex", "undecided", "intermittent")  # order: the NetCDF codes
 SELF_OSCILLATING = ("oscillating", "complex", "intermittent")
 REST_FRACTION = 5e-3  # of the beam length: 5x the integrator's 1e-3 relative error on mm-scale
 # displacements, 10x below the smallest real motion seen (the 0.33 mm edge chatter of a 6 mm beam)
@@ -233,50 +235,46 @@ def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None =
 
 
 def _intermittent(last: Verdict) -> Verdict | None:
-    """The record's verdict when it keeps coming back to motions it left (method, step 5), else None.
+    """The record's verdict when it keeps coming back to motions it left (module doc, Method 5), else None.
 
-    A last spell decided "oscillating" or "complex" on its own keeps its word once it has lasted
-    longer than SETTLED times its band's longest earlier spell: the beam has settled in it. A spell
-    no longer than those before it may end as they did."""
+    Only an undecided last spell is replaced: one shown to come to rest (static, or stopped for longer
+    than a period) keeps its word, and so does one decided "oscillating" or "complex" on its own once
+    it has lasted longer than SETTLED times its band's longest earlier spell (the beam has settled
+    there); a spell no longer than those before it may end as they did."""
     regimes = list(last.regimes)
-    if regimes[-1].kind != "cycles":
+    if regimes[-1].kind != "cycles" or last.word == "static" or last.reason.startswith(STOPPED):
         return None
     labels = motion_families(regimes)
+    segments: list[list] = []  # spells: [band, first regime, last regime, duration (s)]; rest left out
+    for i, (r, label) in enumerate(zip(regimes, labels)):
+        if not label:
+            continue
+        if segments and segments[-1][0] == label:
+            segments[-1][2] = i
+            segments[-1][3] += r.t_end - r.t_start
+        else:
+            segments.append([label, i, i, r.t_end - r.t_start])
     back = returns(labels)
-    start = len(labels) - 1  # the last spell: the trailing regimes of one motion
-    while start > 0 and labels[start - 1] == labels[-1]:
-        start -= 1
-    if back < MIN_RETURNS or labels[-1] not in labels[:start]:  # a new motion at the end: judged alone
+    final = segments[-1]
+    before = [seg for seg in segments[:-1] if seg[0] == final[0]]
+    if back < MIN_RETURNS or not before:  # a new motion at the end: judged alone
         return None
-    earlier, spell = 0.0, 0.0  # s: the band's longest spell before the last, and the last
-    for i, label in enumerate(labels[:start + 1]):
-        if label == labels[-1] and (i == 0 or labels[i - 1] != label):
-            j = i
-            while j + 1 < len(labels) and labels[j + 1] == label:
-                j += 1
-            duration = regimes[j].t_end - regimes[i].t_start
-            earlier, spell = (max(earlier, duration), spell) if i < start else (earlier, duration)
-    if last.word in ("oscillating", "complex") and spell > SETTLED * earlier:
+    if last.word in ("oscillating", "complex") and final[3] > SETTLED * max(seg[3] for seg in before):
         return None
-    time = {}  # s spent in each cycling band
-    for r, label in zip(regimes, labels):
-        if label:
-            time[label] = time.get(label, 0.0) + r.t_end - r.t_start
-    if len(time) < 2:  # cycling and rest in turn: a burst and a pause, one motion
-        return None
-    first, second = sorted(time, key=time.get, reverse=True)[:2]
+    time: dict[int, float] = {}  # s spent in each band
+    for seg in segments:
+        time[seg[0]] = time.get(seg[0], 0.0) + seg[3]
+    first, second = sorted(time, key=time.get, reverse=True)[:2]  # >= 2 bands: a return needs two
 
-    def band(label):  # frequency: cycle-weighted over its spells; amplitude: its latest spell's
-        spells = [r for r, k in zip(regimes, labels) if k == label]
-        return (sum(r.cycles * r.frequency for r in spells) / sum(r.cycles for r in spells),
-                spells[-1].amplitude)
+    def frequency(label):  # cycle-weighted over the band's regimes
+        mine = [r for r, k in zip(regimes, labels) if k == label]
+        return sum(r.cycles * r.frequency for r in mine) / sum(r.cycles for r in mine)
 
-    (f1, a1), (f2, _) = band(first), band(second)
-    principal = max(i for i, k in enumerate(labels) if k == first)
-    spells = sum(1 for i, k in enumerate(labels) if i == 0 or k != labels[i - 1])
-    return replace(last, word="intermittent", frequency=f1, secondary_frequency=f2, amplitude=a1,
-                   needed_time=0.0, leaning="", principal=principal,
-                   reason=f"{spells} spells, back {back} times to motions it left ({f1:.3g} Hz for "
+    f1, f2 = frequency(first), frequency(second)
+    principal = [seg for seg in segments if seg[0] == first][-1][2]  # the first band's latest spell's end
+    return replace(last, word="intermittent", frequency=f1, secondary_frequency=f2,
+                   amplitude=regimes[principal].amplitude, needed_time=0.0, leaning="", principal=principal,
+                   reason=f"{len(segments)} spells, back {back} times to motions it left ({f1:.3g} Hz for "
                           f"{time[first]:.2f} s, {f2:.3g} Hz for {time[second]:.2f} s); its last spell "
                           f"alone: {last.word}, {last.reason}")
 
@@ -286,6 +284,8 @@ def _intermittent(last: Verdict) -> Verdict | None:
 MIN_RETURNS = 2
 #: a last spell this many times longer than its motion's longest earlier spell has settled: judged alone
 SETTLED = 2.0
+#: how the reason of a last regime that stopped turning begins (a pause, or rest: never intermittent)
+STOPPED = "no turning point"
 
 
 def _last_regime_verdict(t, y, *, length: float, power=None, unshadowed_power: float | None = None,
@@ -368,7 +368,7 @@ def _last_regime_verdict(t, y, *, length: float, power=None, unshadowed_power: f
         reason = f"the envelope of {fitted} cycles decays to rest (below {1e3 * a_rest:.3g} mm)"
     elif since > period:  # the motion stopped (for good, or a pause: REST_PERIODS tell)
         word, leaning = "undecided", "static"
-        reason = f"no turning point for {since:.3f} s after {n} cycles: stopped, or a pause?"
+        reason = f"{STOPPED} for {since:.3f} s after {n} cycles: stopped, or a pause?"
     elif word == "oscillating":
         reason = f"the envelope of {fitted} cycles cannot go to rest: {label}"
     else:

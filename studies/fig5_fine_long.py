@@ -25,7 +25,8 @@
 # **Result (2026-12-23).** The fine level does not reach the default level's slow 8.1 Hz swings:
 # after the release and three large cycles at 11.1 Hz it stays in the small fast motion at the
 # shadow's edge for the whole 2 s (29.7 Hz, then 40-45 and 79-92 Hz spells, 0.2-0.46 mm, mode 2);
-# verdict undecided (its last spell is one cycle). doc/calibration.md. **8 mm (2026-12-24, `--length
+# verdict intermittent since the word exists (86 and 44 Hz bands; its one-cycle last spell alone is undecided).
+# doc/calibration.md. **8 mm (2026-12-24, `--length
 # 0.008 --end-time 2.6`):** ten large shadowed swings (5.2-6 Hz, 3.2-2.1 mm) where the default level
 # makes nine, the same cycle by cycle within 2.1 % in amplitude but for one, then the same 15-55 Hz
 # motion one swing later (doc/results_paper.md). 27.9k dofs, 2767 s on one thread.

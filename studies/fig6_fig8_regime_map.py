@@ -15,7 +15,7 @@
 # 15 mm one, stands off-centre away from the light: `ngslce.regime_map.clamp_x`). Fig. 6: per (L, J_o) a few snapshots of the beam
 # over the last quarter of the run (a) and the tip's vertical displacement over time (b). Fig. 8a: per
 # (L, J_o) the frequency (colour) and the cantilever mode (one colour map per mode) of the run's last
-# regime; static cells grey; a "complex" cell split in two triangles with both frequencies; an
+# regime; static cells grey; a "complex" or "intermittent" cell split in two triangles with both frequencies; an
 # "undecided" cell hatched and labelled so, with the simulated time its verdict still asks for (never
 # counted as static); a failed run crossed out. In full mode the table behind the map is written to
 # `doc/data/fig8_regime_map.csv`, and its short form (law, length_m, intensity_w_m2, gravity, verdict,
@@ -102,6 +102,7 @@ KORPAS_INTENSITIES = (2.5e5, 3.0e5, 3.5e5, 4.0e5, 4.5e5, 5.0e5, 6.0e5, 7.0e5)
 # names number the cases of a grid: cells added to the paper's grid would rename its finished cases
 ONSET_INTENSITIES = {"paper-calibrated": (6e4, 8e4, 1e5), "korpas-fit": ()}
 ONSET_FOLDER = "onset"
+OFF_CENTRE_FOLDER = "off_centre"  # the sweeps of lengths whose clamp stands off-centre (clamp_x)
 INTENSITIES = {"paper-calibrated": {"full": (1.2e5, 1.4e5, 1.6e5, 1.8e5, 1.9e5, 2.0e5),
                                     "quick": (1.4e5, 1.8e5, 2.0e5), "ci": (7e3, 3.5e4)},
                "korpas-fit": {"full": KORPAS_INTENSITIES, "quick": (2.5e5, 4.0e5, 6.0e5), "ci": (2e4, 1e5)}}
@@ -219,13 +220,31 @@ def run(mode: str = "quick", output_dir=".", workers: int | None = None, schedul
 
 def write_sweeps(mode: str = "quick", output_dir=".", **options) -> list[Path]:
     """The mode's sweep files: its grid's in ``output_dir`` and, in full mode with the default
-    intensities, the onset cells' (ONSET_INTENSITIES) in ``output_dir/ONSET_FOLDER``."""
-    paths = [write_sweep(mode, output_dir, **options)]
+    intensities, the onset cells' (ONSET_INTENSITIES) in ``output_dir/ONSET_FOLDER``. Lengths that
+    stand off-centre (:func:`ngslce.regime_map.clamp_x`) get sweeps of their own in
+    ``output_dir/OFF_CENTRE_FOLDER``, so that the centred lengths' case names stay those of the grid
+    without them (the 15 mm row came last in it)."""
+    from ngslce.scene import load_scene
+
+    width = load_scene(SCENE).geometry.tank_width
+    lengths = [float(v) for v in (options.get("lengths") or MODES[mode]["lengths"])]
+    try:
+        off = [v for v in lengths if clamp_x(v, width) != 0.5 * width]
+    except ValueError as err:
+        from ngslce.sweepspec import SweepError
+
+        raise SweepError(str(err)) from None
+    groups = [(Path(output_dir), [v for v in lengths if v not in off]), (Path(output_dir) / OFF_CENTRE_FOLDER, off)]
     onset = ONSET_INTENSITIES.get(options.get("law", LAW), ())
-    if mode == "full" and not options.get("intensities") and onset:
-        scale = options.get("law_scale", LAW_SCALE)
-        paths.append(write_sweep(mode, Path(output_dir) / ONSET_FOLDER,
-                                 **{**options, "intensities": [j / scale for j in onset]}))
+    paths = []
+    for folder, group in groups:
+        if not group:
+            continue
+        paths.append(write_sweep(mode, folder, **{**options, "lengths": group}))
+        if mode == "full" and not options.get("intensities") and onset:
+            scale = options.get("law_scale", LAW_SCALE)
+            paths.append(write_sweep(mode, folder / ONSET_FOLDER,
+                                     **{**options, "lengths": group, "intensities": [j / scale for j in onset]}))
     return paths
 
 
@@ -301,8 +320,9 @@ def merged_map_rows(path, rows: list[dict]) -> list[dict]:
 
 
 def _map_key(row) -> tuple:
-    """A full table row's (law, gravity, length): what a run of some lengths replaces."""
-    return str(row["law"]), str(row["gravity"]) == "True", float(row["beam_length_m"])
+    """A full table row's (law, its scale, gravity, length): what a run of some lengths replaces."""
+    return (str(row["law"]), float(row["temperature_scale"]), str(row["gravity"]) == "True",
+            float(row["beam_length_m"]))
 
 
 #: the full table's numeric columns, as plot_fig8 and cell use them
@@ -380,7 +400,9 @@ def main(argv=None) -> int:
     print(write_csv(short, folder / "regime_map.csv"))
     print(write_csv(merged_thresholds(folder / "thresholds.csv", grid_brackets(short)), folder / "thresholds.csv"))
     (folder / "regime_map_table.md").write_text(markdown_tables(shown))  # doc/results_paper.md includes it
-    for png in [*plot_fig6(rows, args.output_dir), plot_fig8(whole, args.output_dir)]:
+    ours = {_map_key(r)[:3] for r in rows}  # the map drawn is of this run's law, scale and gravity
+    for png in [*plot_fig6(rows, args.output_dir), plot_fig8([r for r in whole if _map_key(r)[:3] in ours],
+                                                             args.output_dir)]:
         print(png)
     if mode == "full" and not args.gravity:  # doc/results_paper.md shows the map
         print(shutil.copy(Path(args.output_dir) / "fig8_regime_map.png", DOC_IMG))

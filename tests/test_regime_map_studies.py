@@ -207,11 +207,19 @@ def test_the_quick_and_full_searches_are_valid_sweeps(tmp_path):
     assert full.analysis.end_time == regime.FULL_END_TIME and full.mesh.beam_elements_along == 24
     # full mode brackets the onset with cells below the paper's grid, in a sweep of their own (the grid's
     # case names stay); a grid the user names (--intensities) or another mode has no such cells
-    grid_file, onset_file = regime.write_sweeps("full", tmp_path / "o")
+    grid_file, onset_file, off_file, off_onset = regime.write_sweeps("full", tmp_path / "o")
     onset = {c.values["light.peak_intensity"] for c in load_sweep(onset_file)[1]}
     assert onset_file.parent == tmp_path / "o" / regime.ONSET_FOLDER and max(onset) < min(grid)
-    assert len(regime.write_sweeps("full", tmp_path / "u", intensities=[1e5])) == 1
-    assert len(regime.write_sweeps("quick", tmp_path / "q")) == 1
+    # the 15 mm beam, off-centre, has sweeps of its own: the centred cells keep the names of the map's
+    # first run (doc/data/fig8_regime_map.csv of 2026-12-23: 000 ... 017, then 15 mm as 018 ... 023)
+    names = [c.name for c in load_sweep(grid_file)[1]]
+    assert len(names) == 18 and names[0] == "000_beam_length=0.006_peak_intensity=1.2e+05"
+    assert names[17] == "017_beam_length=0.01_peak_intensity=2e+05"
+    assert [c.name for c in load_sweep(onset_file)[1]][8] == "008_beam_length=0.01_peak_intensity=1e+05"
+    assert off_file.parent == tmp_path / "o" / regime.OFF_CENTRE_FOLDER and off_onset.parent.name == "onset"
+    assert {c.scene.geometry.clamp_x for c in load_sweep(off_file)[1]} == {17.5e-3}
+    assert len(regime.write_sweeps("full", tmp_path / "u", intensities=[1e5])) == 2
+    assert len(regime.write_sweeps("quick", tmp_path / "q", lengths=[6e-3, 8e-3])) == 1
 
 
 def test_a_beam_too_long_for_the_middle_of_the_tank_stands_off_centre(tmp_path):

@@ -39,7 +39,19 @@ def test_returning_twice_to_each_motion_is_intermittent():
     # / 3 = 1.4 mm (turning points refined to well under 1 %)
     assert v.amplitude == pytest.approx(1.4e-3, rel=0.01)
     assert "intermittent" in WORDS and "intermittent" in SELF_OSCILLATING
-    assert "its last spell alone" in v.reason and v.as_row()["verdict"] == "intermittent"
+    # its last spell, 8 chatter cycles of one amplitude, is a limit cycle on its own; no longer than the
+    # chatter spells before it (SETTLED), it may end as they did: the record's word replaces its own
+    assert "its last spell alone: oscillating" in v.reason and v.as_row()["verdict"] == "intermittent"
+
+
+def test_a_last_spell_that_decays_to_rest_keeps_its_word():
+    # A B A B, the last chatter losing 30 % per cycle: the envelope shows it ending at rest, and an
+    # intermittent word (self-oscillating, a threshold's upper side) would claim more than the record
+    t, y = spells(SWING, CHATTER, SWING)
+    t2 = np.arange(0.0, 12 / 40.0, 1 / 2000.0)
+    y2 = -4e-3 + 0.3e-3 * 0.7 ** (40.0 * t2) * np.sin(2 * np.pi * 40.0 * t2)
+    v = verdict(np.concatenate([t, t[-1] + 1 / 2000.0 + t2]), np.concatenate([y, y2]), length=L)
+    assert v.word == "static"
 
 
 def test_one_return_is_not_yet_intermittent():
@@ -67,8 +79,13 @@ def test_motion_bands_merge_split_spells_and_count_returns():
         return Regime("cycles", 0.0, 1.0, 5, f, 1e-3, 0)
 
     rest = Regime("rest", 0.0, 1.0, 0, np.nan, 0.0, 0)
-    # 29.7 and 42 Hz are one band (within the 1.5 that splits regimes of each other); 85 Hz another
-    labels = motion_families([cycles(29.7), cycles(85.0), cycles(42.0), rest, cycles(85.0)])
-    assert labels == [1, 2, 1, 0, 2]
-    assert returns(labels) == 2  # back to band 1, then to band 2; the rest is visited once
+    # 40 and 45 Hz are one band (13 % apart), 29.7 another (a 35 % gap), 85 Hz a third
+    labels = motion_families([cycles(40.0), cycles(85.0), cycles(45.0), rest, cycles(85.0), cycles(29.7)])
+    assert labels == [2, 3, 2, 0, 3, 1]
+    assert returns(labels) == 2  # back to band 1, then to band 2; rest is no motion to come back to
     assert returns([1, 1, 2, 2, 1]) == 1  # a shadow split within one band is no return
+    assert returns([1, 0, 2, 0, 2]) == 0  # A, rest, B, rest, B: one change, and a pause in B
+    # a band is at most PERIOD_JUMP wide from its slowest: a ladder of regimes does not chain into one
+    assert motion_families([cycles(30.0), cycles(42.0), cycles(60.0), cycles(85.0)]) == [1, 2, 3, 4]
+    # nor a dense one: 20 % steps from 10 Hz stay within PERIOD_JUMP of each band's slowest
+    assert motion_families([cycles(10.0 * 1.2 ** k) for k in range(6)]) == [1, 1, 1, 2, 2, 2]
