@@ -58,7 +58,9 @@
 # undecided at both rows: the swings hold only 5 cycles in 4 s. **15 mm (2026-12-24, off-centre as in
 # the map; `--lengths 0.015 --bracket 8e4 1.2e5 --max-end-time 8`):** both rows stop undecided at
 # 80,000 W/m^2 after 8 s -- a slow unshadowed sway without gravity, five shadowed 0.87 Hz cycles with
-# it (leaning oscillating) -- so a 15 mm search needs a lower low end and longer runs.
+# it (leaning oscillating) -- so a 15 mm search needs a lower low end and longer runs. A length that
+# stands off-centre puts lengths and clamp positions in the sweep's [zip], which renames every row's
+# runs: search it on its own (`--lengths 0.015`), so that the other lengths' searches keep theirs.
 # **6 and 8 mm to 1 % (2026-12-24; `--bracket 8.75e4 9e4 --rel-tol 0.01`, `--bracket 9.75e4 1e5
 # --rel-tol 0.01 --max-end-time 8`, going on from the 3 % runs):** 89,375-90,000 and 99,375-100,000
 # W/m^2 without gravity, 87,500-88,125 and 98,125-98,750 with it: gravity lowers the onset by 1.4-2.8
