@@ -137,6 +137,27 @@ def merged_thresholds(path, rows: list[dict]) -> list[dict]:
                                               str(r.get("method", ""))))
 
 
+#: the map study's full table's numeric columns (doc/data/fig8_regime_map.csv), as cell and plot_fig8 use them
+MAP_NUMBER_COLUMNS = ("beam_length_m", "clamp_x_m", "peak_intensity_w_m2", "temperature_scale",
+                      "plain_law_intensity_w_m2", "wall_s", "frequency_hz", "secondary_frequency_hz",
+                      "amplitude_mm", "mode", "mode_share", "cycles", "needed_time_s", "end_time_s")
+
+
+def typed_rows(rows: list[dict], numbers) -> list[dict]:
+    """Table rows, some read back from a CSV (strings), with the columns ``numbers`` as numbers (an
+    integer stays one, so that a row read back is written back as it was; "" and "nan" are nan) and
+    ``gravity`` as a flag. A column a row lacks (e.g. clamp_x_m before 2026-12-24) stays absent."""
+    def number(v):
+        if isinstance(v, (int, float)):
+            return v
+        text = str(v)
+        return math.nan if text in ("", "nan") else (int(text) if text.lstrip("-").isdigit() else float(text))
+
+    return [{**r, **{k: number(r[k]) for k in numbers if k in r},
+             "gravity": r["gravity"] if isinstance(r["gravity"], bool) else str(r["gravity"]) == "True"}
+            for r in rows]
+
+
 def markdown_tables(rows: list[dict]) -> str:
     """The map in the short form (:func:`regime_map_rows`, or read back from its CSV) as Markdown: per
     law and gravity flag a table of lengths (rows) by intensities (columns), each cell the verdict and,

@@ -79,9 +79,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ngslce.regime_map import (LIGHT_SIDE_ROOM, REGIME_MAP_COLUMNS, cell, clamp_x,  # noqa: F401 - API
-                               clamped_by_length, grid_brackets, markdown_tables, merged_rows, merged_thresholds,
-                               plot_fig6, plot_fig8, regime_map_rows)
+from ngslce.regime_map import (LIGHT_SIDE_ROOM, MAP_NUMBER_COLUMNS, REGIME_MAP_COLUMNS, cell,  # noqa: F401 - API
+                               clamp_x, clamped_by_length, grid_brackets, markdown_tables, merged_rows,
+                               merged_thresholds, plot_fig6, plot_fig8, regime_map_rows, typed_rows)
 
 SCENE = Path(__file__).resolve().parent / "scenes" / "fig5.toml"
 DOC_DATA = Path(__file__).resolve().parents[1] / "doc" / "data"
@@ -325,26 +325,6 @@ def _map_key(row) -> tuple:
             float(row["beam_length_m"]))
 
 
-#: the full table's numeric columns, as plot_fig8 and cell use them
-NUMBER_COLUMNS = ("beam_length_m", "clamp_x_m", "peak_intensity_w_m2", "temperature_scale",
-                  "plain_law_intensity_w_m2", "wall_s", "frequency_hz", "secondary_frequency_hz", "amplitude_mm",
-                  "mode", "mode_share", "cycles", "needed_time_s", "end_time_s")
-
-
-def typed_map_rows(rows: list[dict]) -> list[dict]:
-    """Full table rows, some read back from its CSV (strings), with numbers and flags as :func:`table`
-    gives them (a column a row lacks, e.g. clamp_x_m before 2026-12-24, stays absent)."""
-    def number(v):  # an integer stays one, so that a row read back is written back as it was
-        if isinstance(v, (int, float)):
-            return v
-        text = str(v)
-        return math.nan if text in ("", "nan") else (int(text) if text.lstrip("-").isdigit() else float(text))
-
-    return [{**r, **{k: number(r[k]) for k in NUMBER_COLUMNS if k in r},
-             "gravity": r["gravity"] if isinstance(r["gravity"], bool) else str(r["gravity"]) == "True"}
-            for r in rows]
-
-
 def write_csv(rows: list[dict], path) -> Path:
     """The table as CSV (every column of every row; empty where a row has no value)."""
     keys = list(dict.fromkeys(k for r in rows for k in r))
@@ -392,7 +372,7 @@ def main(argv=None) -> int:
     folder = DOC_DATA if mode == "full" else Path(args.output_dir)
     table_path = folder / f"fig8_regime_map{'_gravity' if args.gravity else ''}.csv"
     # a run of some lengths (--lengths) replaces only their rows: the map keeps the other lengths' runs
-    whole = typed_map_rows(merged_rows(table_path, rows, _map_key)) if args.lengths else rows
+    whole = typed_rows(merged_rows(table_path, rows, _map_key), MAP_NUMBER_COLUMNS) if args.lengths else rows
     print(write_csv(whole, table_path))
     shown = merged_map_rows(folder / "regime_map.csv", [{**r, "longest_regime": row.get("longest_regime", "")}
                                                     for r, row in zip(regime_map_rows(whole), whole)])

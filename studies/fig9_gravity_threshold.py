@@ -394,13 +394,10 @@ def main(argv=None) -> int:
 
 def typed_rows(rows: list[dict]) -> list[dict]:
     """fig9_thresholds.csv's rows (strings, as read back) with the numbers and flags ``plot`` uses."""
-    out = []
-    for r in rows:
-        number = {k: float(r[k]) if str(r[k]) not in ("", "nan") else math.nan
-                  for k in ("beam_length_m", "threshold_w_m2", "bracket_low_w_m2", "bracket_high_w_m2",
-                            "temperature_scale")}
-        out.append({**r, **number, "gravity": str(r["gravity"]) == "True"})
-    return out
+    from ngslce.regime_map import typed_rows as typed
+
+    return typed(rows, ("beam_length_m", "threshold_w_m2", "bracket_low_w_m2", "bracket_high_w_m2",
+                        "temperature_scale"))
 
 
 if __name__ == "__main__" and (status := main()):
