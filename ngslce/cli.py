@@ -305,6 +305,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:  # outside a run (e.g. while importing): nothing to keep
         log.error("interrupted")
         return 130
+    except BrokenPipeError:  # the reader left (`ngslce analyze RUN.h5 | head`): what it read was printed
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
+        return 0
 
 
 if __name__ == "__main__":

@@ -157,3 +157,12 @@ def test_available_memory_falls_back_cleanly(monkeypatch):
     assert preflight.available_memory() is None
     req = preflight.Requirements({"d": 1}, 1, {"beam": 1}, 1e30, None)
     assert req.fits and "available unknown" in req.memory_line()
+
+
+def test_a_reader_that_leaves_early_is_no_error():
+    """`ngslce info --scene | head -1` when head has gone before the command writes: no traceback."""
+    proc = subprocess.Popen([sys.executable, "-m", "ngslce.cli", "info", "--scene"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    proc.stdout.close()  # gone before the command has imported anything, let alone written
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0 and "Traceback" not in err and "BrokenPipe" not in err
