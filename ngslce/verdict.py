@@ -41,8 +41,8 @@ Method
        last regime undecided, or decided "oscillating" or "complex" on a spell no longer than
        ``SETTLED`` times that motion's longest earlier spell (else the beam has settled there); a last
        regime of rest, shown to decay to rest or stopped is never replaced. Its regimes are grouped
-       into bands of one motion (:func:`ngslce.cycles.motion_families`: cycles within PERIOD_JUMP in
-       frequency of the band's slowest) and into spells (:func:`ngslce.cycles.spells`: consecutive
+       into bands of one motion (:func:`ngslce.cycles.motion_families`: cycles no further than
+       BAND_GAP from their neighbour in frequency and PERIOD_JUMP from the band's slowest) and into spells (:func:`ngslce.cycles.spells`: consecutive
        regimes of one band, rest left out); it comes back to a band it left at least ``MIN_RETURNS``
        times and its last spell is such a return (the fine level's Fig. 5 cell: spells of 3-12
        cycles at 29.7, 40-45 and 79-92 Hz for 1.5 s, which steps 1-4 judge on the last spell only:
@@ -102,9 +102,9 @@ class Verdict:
     second_line: float | None = None  # Hz, strongest non-harmonic line above the 5 % floor (complex or not)
     second_line_shares: tuple[float, ...] = ()  # its amplitude / the first's: whole regime, 1st, 2nd half
     record_cycles: Cycles | None = None  # every cycle of the record; a regime's are [first, first + cycles)
+    # (0.0: below the floor in that window; a half too short for MIN_CYCLES of the line is left out)
     principal: int = -1  # index in ``regimes`` of the regime frequency and amplitude describe: the last,
     # or an intermittent record's latest of its first band
-    # (0.0: below the floor in that window; a half too short for MIN_CYCLES of the line is left out)
 
     @property
     def decided(self) -> bool:
@@ -237,10 +237,10 @@ def verdict(t, y, *, length: float, power=None, unshadowed_power: float | None =
 def _intermittent(last: Verdict) -> Verdict | None:
     """The record's verdict when it keeps coming back to motions it left (module doc, Method 5), else None.
 
-    Only an undecided last spell is replaced: one shown to come to rest (static, or stopped for longer
-    than a period) keeps its word, and so does one decided "oscillating" or "complex" on its own once
-    it has lasted longer than SETTLED times its band's longest earlier spell (the beam has settled
-    there); a spell no longer than those before it may end as they did."""
+    A last spell shown to come to rest (static, or stopped for longer than a period) keeps its word,
+    and so does one decided "oscillating" or "complex" on its own once it has lasted longer than
+    SETTLED times its band's longest earlier spell (the beam has settled there). An undecided last
+    spell, or a decided one no longer than those before it (it may end as they did), is replaced."""
     regimes = list(last.regimes)
     if regimes[-1].kind != "cycles" or last.word == "static" or last.reason.startswith(STOPPED):
         return None
