@@ -325,13 +325,18 @@ def motion_families(regimes: list[Regime]) -> list[int]:
 BAND_GAP = 1.25
 
 
-def spells(labels: list[int]) -> list[int]:
-    """The record's spells of cycling: its cycling labels (rest, 0, left out) with repeats merged -- a
-    regime split off by its shadowing, or a pause between two of the same motion, is no new spell."""
-    out: list[int] = []
-    for label in labels:
-        if label and (not out or out[-1] != label):
-            out.append(label)
+def spells(labels: list[int]) -> list[tuple[int, list[int]]]:
+    """The record's spells of cycling: (band, indices of its regimes) for each run of one cycling label,
+    rest (0) left out -- a regime split off by its shadowing, or a pause between two of the same
+    motion, is no new spell."""
+    out: list[tuple[int, list[int]]] = []
+    for i, label in enumerate(labels):
+        if not label:
+            continue
+        if out and out[-1][0] == label:
+            out[-1][1].append(i)
+        else:
+            out.append((label, [i]))
     return out
 
 
@@ -339,7 +344,7 @@ def returns(labels: list[int]) -> int:
     """How many times a record comes back to a cycling motion it left: spells (:func:`spells`) whose
     band was seen before, another in between. Rest is no motion to come back to: cycles, a pause, the
     same cycles is one spell, and A, rest, B, rest, B one change."""
-    seq = spells(labels)
+    seq = [band for band, _ in spells(labels)]
     return sum(1 for i in range(1, len(seq)) if seq[i] in seq[:i - 1])
 
 

@@ -66,7 +66,7 @@ import numpy as np
 
 from .analysis import MIN_SAMPLES, _check_series, dominant_frequencies, secondary_frequency
 from .cycles import (PERIOD_JUMP, REST_PERIODS, Cycles, Regime, find_cycles, motion_families, returns,
-                     split_regimes)
+                     spells, split_regimes)
 from .envelope import MIN_CYCLES, Judgement, describe, fit_window, judge, needed_cycles
 
 #: every verdict word, and those that say the beam self-oscillates (a threshold's upper side)
@@ -245,25 +245,19 @@ def _intermittent(last: Verdict) -> Verdict | None:
     if regimes[-1].kind != "cycles" or last.word == "static" or last.reason.startswith(STOPPED):
         return None
     labels = motion_families(regimes)
-    segments: list[list] = []  # spells: [band, first regime, last regime, duration (s)]; rest left out
-    for i, (r, label) in enumerate(zip(regimes, labels)):
-        if not label:
-            continue
-        if segments and segments[-1][0] == label:
-            segments[-1][2] = i
-            segments[-1][3] += r.t_end - r.t_start
-        else:
-            segments.append([label, i, i, r.t_end - r.t_start])
+    # spells: (band, last regime, duration in s)
+    segments = [(band, idx[-1], sum(regimes[i].t_end - regimes[i].t_start for i in idx))
+                for band, idx in spells(labels)]
     back = returns(labels)
     final = segments[-1]
     before = [seg for seg in segments[:-1] if seg[0] == final[0]]
     if back < MIN_RETURNS or not before:  # a new motion at the end: judged alone
         return None
-    if last.word in ("oscillating", "complex") and final[3] > SETTLED * max(seg[3] for seg in before):
+    if last.word in ("oscillating", "complex") and final[2] > SETTLED * max(seg[2] for seg in before):
         return None
     time: dict[int, float] = {}  # s spent in each band
     for seg in segments:
-        time[seg[0]] = time.get(seg[0], 0.0) + seg[3]
+        time[seg[0]] = time.get(seg[0], 0.0) + seg[2]
     first, second = sorted(time, key=time.get, reverse=True)[:2]  # >= 2 bands: a return needs two
 
     def frequency(label):  # cycle-weighted over the band's regimes
@@ -271,7 +265,7 @@ def _intermittent(last: Verdict) -> Verdict | None:
         return sum(r.cycles * r.frequency for r in mine) / sum(r.cycles for r in mine)
 
     f1, f2 = frequency(first), frequency(second)
-    principal = [seg for seg in segments if seg[0] == first][-1][2]  # the first band's latest spell's end
+    principal = [seg for seg in segments if seg[0] == first][-1][1]  # the first band's latest spell's end
     return replace(last, word="intermittent", frequency=f1, secondary_frequency=f2,
                    amplitude=regimes[principal].amplitude, needed_time=0.0, leaning="", principal=principal,
                    reason=f"{len(segments)} spells, back {back} times to motions it left ({f1:.3g} Hz for "
