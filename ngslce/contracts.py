@@ -105,3 +105,6 @@ class StepNonlinearSolver(Protocol):
 
     def forget_contraction(self) -> None:
         """Keep the Jacobian but not its measured contraction rate."""
+
+    def select(self, key: Any) -> bool:
+        """Go on with the factorisation kept under ``key`` (the stepper's dt); True if there is one."""

@@ -68,7 +68,7 @@ def remesh_threshold(model) -> float:
 def remesh(model, log_owner, step: int, time_ms: float = 0.0, load: float = 1.0):
     """Mesh the water anew around ``model``'s current beam.
 
-    ``log_owner`` (:class:`~ngslce.transient.TransientStats` or :class:`~ngslce.statics.StaticResult`)
+    ``log_owner`` (:class:`~ngslce.step_records.TransientStats` or :class:`~ngslce.statics.StaticResult`)
     gets the record in ``remeshes``, or ``remeshing_stopped`` (why) if Netgen failed. Returns
     (new model, transfer, record) or None.
     """

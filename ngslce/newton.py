@@ -4,8 +4,10 @@ The floor of an implicit step is one residual evaluation plus one back-substitut
 costs 5-30x more (doc/design.md §3). So the solver keeps its factorised Jacobian across iterations and
 across calls (``reuse_jacobian``) and refreshes it only when the residual stops contracting fast enough,
 when a step with the old Jacobian fails to reduce the residual, or when the caller invalidates it
-(e.g. after a large change of step size). A refresh refactorises in the ordering and symbolic analysis
-of the previous factorisation (the sparsity does not change), at a fraction of the cost of a new one.
+(e.g. after a large change of step size). A caller may keep several factorisations, one per key
+(:meth:`NewtonSolver.select`: a time step keys them by its dt, and returns to one when dt returns). A
+refresh refactorises in the ordering and symbolic analysis of the previous factorisation (the sparsity
+does not change), at a fraction of the cost of a new one.
 Every step is safeguarded by a backtracking line search on the residual norm (non-monotone: full
 Newton steps on large rotations may raise the residual for a few iterations before it converges
 quadratically). A failure raises :class:`NewtonFailure` carrying the residual norm of each field.
@@ -30,17 +32,12 @@ from dataclasses import dataclass, field
 
 import ngsolve as ng
 
-from .linalg import factorize
+from .factorizations import FactorizationCache
 
 log = logging.getLogger(__name__)
 
 #: Safety factor on the round-off level eps * |J|_F * |u| of a residual evaluation.
 ROUNDOFF_FACTOR = 10.0
-#: NGSolve's pardiso wrapper allows 16 steps of iterative refinement per solve and MKL then does several
-#: (measured on the submerged paper scene, 10.6k dofs: 4 steps, 0.036-0.047 s per solve, relative
-#: residual 3e-15); with 0, MKL's default, it refines (2 steps) only after perturbing pivots, and the
-#: same solves took 0.004-0.008 s to a residual of 2.5e-15. A solve is a quasi-Newton step's main cost.
-PARDISO_FLAGS = {"refinement": 0}
 #: The contraction estimate never drops below this fraction of the previous one in one iteration, and
 #: starts from 1 (unknown) at each refresh (CVODE's CRDOWN and its reset): a single lucky ratio must not
 #: end the iteration.
@@ -78,12 +75,6 @@ class _Contraction:
             self.ratios += 1
         self.last = size
         return self.theta
-
-
-def _perturbed_pivots(factor) -> int:
-    """Pivots MKL pardiso perturbed in its last factorisation (iparm(14)); 0 for other solvers."""
-    params = getattr(factor, "_params", None)  # ngsolve's python pardiso wrapper keeps iparm there
-    return int(params[13]) if params is not None else 0
 
 
 @dataclass
@@ -155,11 +146,15 @@ class NewtonSolver:
         0: never. The factorisation is refreshed when GMRES misses its accuracy or needs more than half
         of these iterations. A chord step costs one back-substitution, a GMRES step a residual and a
         back-substitution per iteration: chord steps are kept while they contract well.
+    factorizations : int
+        How many factorisations to keep, one per key the caller selects (:meth:`select`; a time step
+        selects its dt): :class:`ngslce.factorizations.FactorizationCache`. 1: only the current one.
     """
 
     def __init__(self, form, product, solver: str, tolerance: float = 1e-9, max_iterations: int = 25,
                  reuse_jacobian: bool = True, slow_contraction: float = 0.25, max_growth: float = 10.0,
-                 freedofs=None, total: NewtonStats | None = None, krylov_iterations: int = 0):
+                 freedofs=None, total: NewtonStats | None = None, krylov_iterations: int = 0,
+                 factorizations: int = 1):
         self.form, self.product, self.solver = form, product, solver
         self.tolerance, self.max_iterations = tolerance, max_iterations
         self.reuse_jacobian, self.slow_contraction = reuse_jacobian, slow_contraction
@@ -175,9 +170,8 @@ class NewtonSolver:
         self.total = NewtonStats() if total is None else total
         # contraction rate of the updates with the current factorisation (1: not measured yet)
         self._theta = 1.0
-        # the last factorisation, the matrix it was made of (kept when the Jacobian goes stale) and the
-        # pivots its analysis perturbed
-        self._factor, self._factored, self._pivots = None, None, 0
+        #: the kept factorisations (one per key, e.g. per step size; see select) and the current one's
+        self.factorizations = FactorizationCache(solver, self.freedofs, factorizations)
         self.krylov = None
         #: set by the caller when the factorisation was made at another step size (the mass terms
         #: differ): the solve then starts with GMRES steps, if it has them
@@ -191,6 +185,17 @@ class NewtonSolver:
         """Forget the factorised Jacobian (the next iteration assembles and factorises anew)."""
         self.inverse = None
         self._theta = 1.0
+        self.factorizations.current.ready = False
+
+    def select(self, key) -> bool:
+        """Go on with the factorisation kept under ``key`` (e.g. a step size), with the contraction rate
+        measured with it; True if there is one, else the next iteration factorises anew under ``key``."""
+        ready = self.factorizations.select(key)
+        entry = self.factorizations.current
+        self.inverse = entry.factor if ready else None
+        self.matrix_norm = entry.norm if ready else 0.0
+        self._theta = entry.theta if ready else 1.0
+        return ready
 
     def forget_contraction(self) -> None:
         """Keep the Jacobian but not its measured contraction rate (the problem changed, e.g. dt)."""
@@ -208,20 +213,8 @@ class NewtonSolver:
         t0 = time.perf_counter()
         self.form.AssembleLinearization(vec)
         t1 = time.perf_counter()
-        matrix = self.form.mat
-        if self.solver == "pardiso":
-            matrix.inverse_flags = PARDISO_FLAGS
-        if self._factor is not None and self._factored is matrix:
-            # same matrix object, new values: refactorise in the existing ordering and symbolic
-            # analysis (measured, 10.6k dofs, pardiso: 0.07-0.19 s against 0.7-1.4 s with the analysis)
-            self._factor.Update()
-            if _perturbed_pivots(self._factor) > self._pivots:
-                self._factor = None  # that pivoting no longer suits these values: analyse anew
-        if self._factor is None or self._factored is not matrix:
-            self._factor, self._factored = factorize(matrix, self.freedofs, self.solver), matrix
-            self._pivots = _perturbed_pivots(self._factor)
-        self.inverse = self._factor
-        self.matrix_norm = matrix.AsVector().Norm()
+        entry = self.factorizations.refresh(self.form.mat)
+        self.inverse, self.matrix_norm = entry.factor, entry.norm
         stats.time_assembly += t1 - t0
         stats.time_factorization += time.perf_counter() - t1
         stats.factorizations += 1
@@ -287,6 +280,7 @@ class NewtonSolver:
         target = self.tolerance * max(norm, reference_norm)
         rate = _Contraction(self._theta if self.inverse is not None else 1.0)
         krylov_active = self.krylov is not None and self.stale_dt
+        chord_ratio = None  # the residual ratio of the last full step without GMRES
         while norm > target or not math.isfinite(norm):
             if stats.iterations >= self.max_iterations or not math.isfinite(norm):
                 break
@@ -312,6 +306,11 @@ class NewtonSolver:
             if ranges:
                 size = self._weighted(du, ranges)
                 theta = rate.estimate(size)
+                if chord_ratio is not None and not fresh and krylov_iterations == 0:
+                    # the residual's last ratio on this factorisation measures the same contraction: a
+                    # slow chord (a kept factorisation of an earlier state) is not judged by its updates
+                    # alone, whose first ratios underestimate it
+                    theta = max(theta, chord_ratio)
                 # theta / (1 - theta) |du|: the geometric tail of the remaining updates, the error
                 # after this one; accepted without evaluating its residual
                 if theta < 1.0 and theta / (1.0 - theta) * size <= 1.0:
@@ -342,6 +341,7 @@ class NewtonSolver:
             if step < 1.0:
                 rate.restart(rate.theta)  # a damped step tells nothing about the full step's contraction
             contraction = trial_norm / norm
+            chord_ratio = contraction if krylov_iterations == 0 and step == 1.0 else None
             u.data = trial
             res, trial_res = trial_res, res  # no copy
             norm = trial_norm
@@ -369,7 +369,7 @@ class NewtonSolver:
         self._accumulate(stats)
         if not stats.converged:
             self.invalidate()
-            self._factor = self._factored = None  # a retry starts from a fresh analysis too
+            self.factorizations.drop_current()  # a retry starts from a fresh analysis too
             raise NewtonFailure(f"Newton did not converge{' at ' + label if label else ''} after "
                                 f"{stats.iterations} iterations: residual {norm:.3e}, target {target:.3e}",
                                 self.field_residuals(u), stats)
@@ -379,6 +379,7 @@ class NewtonSolver:
             # Newton's) or the last chord rate over let a chord step end at 1.18 times its tolerance
             # on the dry beam (tests/test_newton.py).
             self._theta = 1.0 if stats.krylov_steps else rate.theta
+            self.factorizations.current.theta = self._theta
         log.debug("%s: %d iterations, %d factorisations, residual %.2e (%s test)", label, stats.iterations,
                   stats.factorizations, norm, stats.criterion)
         return stats

@@ -37,7 +37,8 @@ from .simulation import Model
 from .statics import solve_static
 from .threads import hold_library_threads
 from .driver import REMESH_UNITS, MeshInverted, advance
-from .transient import StepRecord, StepSizeUnderflow, TransientSolver
+from .step_records import StepRecord
+from .transient import StepSizeUnderflow, TransientSolver
 from .vtk import writer_for
 
 log = logging.getLogger(__name__)

@@ -68,6 +68,12 @@ class TimeStepping:
     min_growth: float = parameter(1.25, "-", "after an accepted step, a proposed growth of dt by less than "
                                   "this factor is not made (the factorised Jacobian, built at one dt, stays "
                                   "usable); 1: every proposal is taken", ge=1, le=2)
+    # 4: a changed dt is then at most 19 % below the controller's proposal (8 % more steps than without
+    # the ladder on the demo), and the demo's cycle moves among ~12 sizes; with 8 it used more sizes
+    # and returned to a kept one half as often (12 kept: 53 % against 92 % of the changes)
+    dt_ladder: int = parameter(4, "-", "a changed step size is rounded down to 1 ms x 2^(k/n), n = this "
+                               "(so that dt returns to sizes whose factorisation is kept: "
+                               "solver.factorizations); 0: any size", ge=0, le=64)
 
     def check(self, path, given):
         if not self.dt_min <= self.dt_initial <= self.dt_max:
@@ -107,10 +113,23 @@ class Solver:
                                "first step at the new dt on the kept factorisation (GMRES, if "
                                "krylov_iterations > 0) and refactorises if the next step keeps that dt; "
                                "'refactorise' refactorises at once", choices=("gmres", "refactorise"))
+    # 12: on the self-oscillating demo (quick mesh, 2 s, dt_ladder 4) the step returned to a kept size
+    # at 92 % of its 883 changes of dt with 12 kept, 56 % with 8; factorisations fell from 852 (one
+    # kept, no ladder) to 186. Each costs a matrix copy and its factors (~30 MB at 10.6k dofs).
+    factorizations: int = parameter(12, "-", "transient steps: factorised Jacobians kept, one per step size "
+                                    "(a step that returns to a kept size reuses its factorisation); 1: "
+                                    "only the current one", ge=1, le=64)
     threads: int = parameter(2, "-", "NGSolve task-manager threads", ge=1, le=256)
     compile: str = parameter("auto", "-", "compile the FSI integrands to C++ (cached on disk, "
                              "ngslce.compiled): 'auto' where a compiler is found, 'real' always (an error "
                              "without one), 'plain' never", choices=("auto", "real", "plain"))
+
+    def check(self, path, given):
+        if self.factorizations > 1 and self.on_new_dt == "gmres":
+            # a new dt either finds its own kept factorisation or gets one: there is no stale one to
+            # bridge with GMRES
+            raise SceneError(f"{path}.factorizations", f"{self.factorizations} (> 1) needs on_new_dt = "
+                             "'refactorise'; with on_new_dt = 'gmres' set factorizations = 1")
 
 
 @dataclass(frozen=True)

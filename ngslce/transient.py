@@ -1,11 +1,13 @@
 """One time step: generalized-alpha with error-controlled step size, rejection and retry.
 
 Each step solves the coupled residual at the alpha levels with (quasi-)Newton, reusing the factorised
-Jacobian while the step size stays near the one it was built at, to a fraction of the step's error
-tolerance (``solver.newton_step_fraction``). The local error is estimated from the difference between the
-converged state and an explicit second-order predictor built from the last two rates (Milne's device;
-the factor 1/6 is the trapezoidal rule's, an indicator rather than an exact constant), per field in the
-max norm relative to the field's size: ``|e_f| / (tol * (scale_f + |U_f|))`` with a characteristic
+Jacobian of its step size, to a fraction of the step's error tolerance (``solver.newton_step_fraction``).
+Step sizes come from a ladder (``time.dt_ladder``) and a factorisation is kept per size
+(``solver.factorizations``, :mod:`ngslce.factorizations`): a self-oscillating run's dt goes up and down
+through the same few sizes every cycle, and a step returning to one reuses its factorisation. The
+local error is estimated from the difference between the converged state and an explicit second-order
+predictor built from the last two rates (Milne's device; the factor 1/6 is the trapezoidal rule's, an
+indicator rather than an exact constant), per field in the max norm relative to the field's size: ``|e_f| / (tol * (scale_f + |U_f|))`` with a characteristic
 magnitude scale_f per field. A step whose error exceeds 1 is rejected and retried smaller; a Newton
 failure halves the step. The next step size comes from :mod:`ngslce.stepsize` (PI control with a dead
 band, so that the factorised Jacobian, which depends on dt, survives most steps).
@@ -28,7 +30,6 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -36,49 +37,28 @@ from . import units
 from .contracts import SteppedModel
 from .history import StepHistory
 from .initial_rates import set_consistent_rates
-from .newton import NewtonFailure, NewtonSolver, NewtonStats
+from .newton import NewtonFailure, NewtonSolver
+from .step_records import StepRecord, TransientStats
 from .stepsize import StepController
 from .timestepping import COMPANION_SUFFIX, AlphaView
 
 log = logging.getLogger(__name__)
 
 
+#: Newton's residual ratio above which a step on a kept factorisation turns to GMRES steps (with
+#: solver.krylov_iterations > 0), or a fresh factorisation is made again. Measured on the self-
+#: oscillating demo (oscillation_cost.py's scene, quick mesh, 2 s, 12 kept factorisations; residual
+#: evaluations + 8.5 x factorisations, a factorisation costing about 8.5 floors): 14,100 at 0.25,
+#: 12,800 at 0.4, 12,100 at 0.6, 11,200 at 0.8, 13,400 at 0.95 (more iterations and refreshes), the
+#: frequency within 0.03 % of each other. The update test's rate estimate accounts for a slower
+#: contraction (its promise per step: tests/test_newton.py).
+CHORD_CONTRACTION_BEFORE_GMRES = 0.8
+#: without GMRES the chord step alone: refreshed above this ratio (NewtonSolver's default)
+CHORD_CONTRACTION = 0.25
+
+
 class StepSizeUnderflow(RuntimeError):
     """The step size fell below time.dt_min."""
-
-
-@dataclass
-class StepRecord:
-    """What one accepted step did."""
-
-    time: float  # internal units (ms)
-    dt: float
-    iterations: int
-    factorizations: int
-    error: float
-    rejected: int
-    wall_time: float
-    #: in-step shadow coupling: re-solves after the lit fractions changed (0: the first solve's shadow held)
-    shadow_iterations: int = 0
-    #: in-step: the largest change of a facet's lit fraction in the step's last shadow evaluation
-    shadow_change: float = 0.0
-
-
-@dataclass
-class TransientStats:
-    """What a run has done so far: carried over to the solver of a remeshed model (not history: the
-    integration does not depend on it)."""
-
-    steps: list[StepRecord] = field(default_factory=list)
-    rejected: int = 0
-    #: of those, steps rejected because the in-step shadow iteration did not settle
-    shadow_rejected: int = 0
-    time_shadow: float = 0.0  # s of wall clock in the ray tracer
-    newton: NewtonStats = field(default_factory=NewtonStats)
-    #: one :class:`ngslce.driver.RemeshRecord` per remesh of the water
-    remeshes: list = field(default_factory=list)
-    #: why remeshing stopped ("" while it goes on): a fresh mesh degraded within a step, or Netgen failed
-    remeshing_stopped: str = ""
 
 
 class _ShadowUnsettled(RuntimeError):
@@ -112,7 +92,12 @@ class TransientSolver:
         self.stats = stats if stats is not None else TransientStats()
         self.newton = NewtonSolver(form, model.product, model.solver_name, scene.solver.newton_tolerance,
                                    scene.solver.max_iterations, reuse_jacobian=scene.solver.reuse_jacobian,
-                                   total=self.stats.newton, krylov_iterations=scene.solver.krylov_iterations)
+                                   total=self.stats.newton, krylov_iterations=scene.solver.krylov_iterations,
+                                   factorizations=scene.solver.factorizations,
+                                   slow_contraction=(CHORD_CONTRACTION_BEFORE_GMRES
+                                                     if scene.solver.krylov_iterations else CHORD_CONTRACTION))
+        #: factorisations kept per step size (solver.factorizations): a step returning to one reuses it
+        self.keep_factorizations = scene.solver.factorizations > 1
         # dt / dt_J within which a kept factorisation is used: with GMRES on the current Jacobian it
         # only preconditions, and the spread of its eigenvalues, ~dt_J/dt on the mass-dominated modes,
         # costs a few iterations up to a factor 2; the chord step alone contracts at |1 - dt_J/dt| and
@@ -129,7 +114,7 @@ class TransientSolver:
         self.dt_max = units.to_internal(ts.dt_max, "time")
         self.tolerance, self.adaptive = ts.tolerance, ts.adaptive
         self.quadratic_predictor = ts.predictor == "quadratic"
-        self.controller = StepController(ts.min_growth)
+        self.controller = StepController(ts.min_growth, ts.dt_ladder, units.to_internal(1e-3, "time"))
         #: at a new dt, refactorise at once rather than bridge the step with GMRES (solver.on_new_dt)
         self.refactorise_on_new_dt = scene.solver.on_new_dt == "refactorise"
         self.scales = {name: req.scale for name, req in model.product.requests.items()}
@@ -309,7 +294,7 @@ class TransientSolver:
 
     def _reject(self, dt: float, factor: float) -> None:
         self.model.state.vec.data = self.history.state.vec
-        self.dt = dt * factor
+        self.dt = self.controller.on_ladder(dt * factor)
         self.stats.rejected += 1
 
     def step(self) -> StepRecord:
@@ -331,6 +316,12 @@ class TransientSolver:
             # The Jacobian carries the mass terms ~ 1/dt: built at dt_J, it is kept while dt/dt_J
             # stays in the band (see __init__), else refactorised now rather than after a wasted iteration
             built = self._dt_used_by_jacobian
+            kept = False
+            if self.keep_factorizations and dt != built:
+                # one factorisation per dt: the one kept for this dt (made at an earlier state, with the
+                # contraction rate measured with it), else a new one at this dt
+                kept = self.newton.select(dt)
+                built = self._dt_used_by_jacobian = dt if kept else None
             # A new dt refactorises at once (solver.on_new_dt = "refactorise"), or GMRES bridges its
             # first step ("gmres") and a dt that is kept (the step before used it too) gets its own
             # factorisation; after it, chord steps cost one back-substitution
@@ -339,7 +330,7 @@ class TransientSolver:
             if (built is None or kept_new_dt or (new_dt and self.refactorise_on_new_dt)
                     or not self._jacobian_band[0] <= dt / built <= self._jacobian_band[1]):
                 self.newton.invalidate()
-            elif dt != h.last_dt:
+            elif dt != h.last_dt and not kept:
                 self.newton.forget_contraction()  # its rate was measured at the old dt
             # a kept factorisation of another dt: GMRES steps (if enabled) rather than chord steps
             self.newton.stale_dt = built is not None and dt != built

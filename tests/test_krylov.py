@@ -35,12 +35,14 @@ compile = "plain"
 
 
 def solver_after(steps: int, krylov_iterations: int = 6, newton_tolerance: float = 1e-10,
-                 newton_step_fraction: float = 0.1, on_new_dt: str = "gmres") -> TransientSolver:
+                 newton_step_fraction: float = 0.1, on_new_dt: str = "gmres",
+                 factorizations: int = 1) -> TransientSolver:
+    # one factorisation by default: these tests are about GMRES on the one kept (scene_run.Solver.check)
     scene = loads_scene(SUBMERGED)
     scene = scene.replace(solver=dataclasses.replace(scene.solver, krylov_iterations=krylov_iterations,
                                                      newton_tolerance=newton_tolerance,
                                                      newton_step_fraction=newton_step_fraction,
-                                                     on_new_dt=on_new_dt))
+                                                     on_new_dt=on_new_dt, factorizations=factorizations))
     solver = TransientSolver(Model(scene))
     solver.initialize()
     for _ in range(steps):
@@ -144,6 +146,27 @@ def test_a_new_dt_is_bridged_by_gmres_or_refactorised_at_once_as_the_scene_says(
     assert steps["gmres"][0] == 0 and steps["gmres"][1] > 0
     tip = steps["refactorise"][2]
     assert np.linalg.norm(steps["gmres"][2] - tip) < 1e-5 + 1e-4 * np.linalg.norm(tip)
+
+
+def test_a_step_returning_to_a_kept_dt_reuses_its_factorisation():
+    """solver.factorizations > 1: three steps at 0.5 ms, one at 0.9 x that (a new factorisation), then
+    back at 0.5 ms: the kept factorisation of 0.5 ms serves (none made), and the step agrees with one
+    refactorised at once within Newton's update test (tolerance as in the tests above)."""
+    tips, made = {}, {}
+    with ng.TaskManager():
+        for kept in (1, 4):
+            solver = solver_after(3, on_new_dt="refactorise", factorizations=kept)
+            dt = solver.dt
+            solver.dt = 0.9 * dt
+            solver.step()
+            solver.dt = dt
+            before = solver.stats.newton.factorizations
+            solver.step()
+            made[kept] = solver.stats.newton.factorizations - before
+            tips[kept] = np.array(solver.model.tip_displacement())
+        hits = solver.newton.factorizations.hits
+    assert made == {1: 1, 4: 0} and hits == 1
+    assert np.linalg.norm(tips[4] - tips[1]) < 1e-5 + 1e-4 * np.linalg.norm(tips[1])
 
 
 @pytest.mark.parametrize("bad", [{"eta": 0.0}, {"eta": 1.0}, {"max_iterations": 0}])

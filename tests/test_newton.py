@@ -180,3 +180,22 @@ def test_update_test_costs_little_accuracy_and_saves_iterations():
     assert np.linalg.norm(tip_fast - tip_tight) < STEPS * fraction * step_tolerance
     # iterations are counted, not timed: the tight run spends many near round-off (measured 60 vs 33)
     assert fast.newton.total.iterations < 0.75 * tight.newton.total.iterations
+
+
+def test_a_selected_factorisation_serves_again_and_keeps_the_promise():
+    # two keys (as two step sizes): returning to the first solves on its kept factorisation, with the
+    # contraction rate measured with it, and the update test's promise still holds
+    form, product, exact = cubic_problem()
+    newton = NewtonSolver(form, product, "umfpack", tolerance=1e-15, max_iterations=40, factorizations=2)
+    state = ng.GridFunction(product.space)
+    assert not newton.select("a")
+    assert newton.solve(state, update_tolerance={"u": 1e-7}).factorizations >= 1
+    values = state.vec.FV().NumPy()
+    assert not newton.select("b")
+    values += 1e-3 * np.sin(np.arange(len(values)))
+    assert newton.solve(state, update_tolerance={"u": 1e-7}).factorizations >= 1
+    assert newton.select("a")
+    values += 1e-3 * np.cos(np.arange(len(values)))
+    again = newton.solve(state, update_tolerance={"u": 1e-7})
+    assert again.factorizations == 0 and again.criterion == "update"
+    assert error(state, exact) <= 1e-7

@@ -64,6 +64,9 @@ def test_absent_or_disabled_physics_is_none():
     ("[solid]\nclamp = 'exact-arc'", "solid.clamp"),
     ("[solid]\nstretch_law = 'table'", "solid.stretch_law"),  # a value where a table belongs (fuzzing)
     ("[output]\npath = ''", "output.path"),
+    ("[solver]\non_new_dt = 'gmres'", "solver.factorizations"),  # the default 12 kept need 'refactorise'
+    ("[solver]\nfactorizations = 0", "solver.factorizations"),
+    ("[time]\ndt_ladder = -1", "time.dt_ladder"),
 ])
 def test_bad_input_names_the_field(text, field):
     with pytest.raises(SceneError) as err:

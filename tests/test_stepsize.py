@@ -50,3 +50,26 @@ def test_no_growth_right_after_a_rejection():
 def test_min_growth_out_of_range_is_refused(bad):
     with pytest.raises(ValueError, match="min_growth"):
         StepController(min_growth=bad)
+
+
+def test_ladder_rounds_changed_sizes_down_to_its_rungs():
+    # n = 4 per doubling, rung 0 at 1: the rungs are 2^(k/4); 1.4 lies between 2^(2/4) = 1.414 and
+    # 2^(1/4) = 1.189, 0.7 between 2^(-2/4) = 0.707 and 2^(-3/4) = 0.595
+    c = StepController(ladder=4)
+    assert c.on_ladder(1.4) == pytest.approx(2 ** 0.25)
+    assert c.on_ladder(0.7) == pytest.approx(2 ** -0.75)
+    assert c.on_ladder(2 ** 1.5) == 2 ** 1.5  # a rung stays itself
+    assert c.on_ladder(c.on_ladder(0.3)) == c.on_ladder(0.3)
+    # a growth by 1.4 from rung 0 ends one rung up; a dead-band factor leaves dt alone, off the ladder too
+    assert c.after_acceptance(1.0, (0.9 / 1.4) ** 3, None, rejected=False) == pytest.approx(2 ** 0.25)
+    assert c.after_acceptance(0.3, (0.9 / 1.1) ** 3, None, rejected=False) == 0.3
+    # a retry after a rejection: the elementary size (0.35), rounded down to 2^(-7/4) = 0.297
+    assert c.after_rejection(1.0, 8.0) == pytest.approx(2 ** -1.75)
+    # the rung 0 sits at ``unit``: halving a rung is a rung
+    assert StepController(ladder=4, unit=0.01).on_ladder(0.005) == pytest.approx(0.005)
+    assert StepController().on_ladder(0.7) == 0.7  # no ladder
+
+
+def test_negative_ladder_is_refused():
+    with pytest.raises(ValueError, match="ladder"):
+        StepController(ladder=-1)

@@ -83,6 +83,9 @@ class PlainNewton:
 
     forget_contraction = invalidate
 
+    def select(self, key) -> bool:
+        return False  # keeps no factorisation
+
     def solve(self, gf, label: str = "", reference_norm: float = 0.0, update_tolerance=None) -> NewtonStats:
         t0 = time.perf_counter()
         status, iterations = Newton(self.form, gf, freedofs=self.freedofs, maxit=25, maxerr=self.maxerr,

@@ -62,13 +62,16 @@ KORPAS_INTENSITY = 3.5e5
 #: configuration -> scene table -> fields changed from the shipped scene
 CONFIGS = {
     "shipped": {},
-    "before": {"solver": {"krylov_iterations": 0, "compile": "plain"}},
+    "before": {"solver": {"krylov_iterations": 0, "compile": "plain", "factorizations": 1},
+               "time": {"dt_ladder": 0}},
     "plain-krylov": {"solver": {"compile": "plain"}},
     "compiled-chord": {"solver": {"krylov_iterations": 0}},
     "linear-predictor": {"time": {"predictor": "linear"}},
     # the dt-change cost: bridge a new dt on GMRES (the default until 2026-12-22) instead of
     # refactorising at once; grow dt less often (measured: 1.7x the steps, 1.24x the wall)
-    "gmres-new-dt": {"solver": {"on_new_dt": "gmres"}},
+    "gmres-new-dt": {"solver": {"on_new_dt": "gmres", "factorizations": 1}},
+    # one factorisation only and dt free of the ladder: the shipped path before 2026-12-24's cache
+    "one-factorisation": {"solver": {"factorizations": 1}, "time": {"dt_ladder": 0}},
     "min-growth-1.5": {"time": {"min_growth": 1.5}},
 }
 

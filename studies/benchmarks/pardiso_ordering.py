@@ -4,7 +4,7 @@ back-substitution of the monolithic FSI Jacobian.
 What it shows: on the paper's submerged scene (studies/scenes/fsi_paper.toml, 10.6k dofs) after two
 steps, the Jacobian is assembled (timed, median of 5) and factorised by MKL pardiso with each ordering NGSolve's wrapper
 offers (``inverse_flags["ordering"]``: minimum degree, its default; METIS nested dissection; the
-parallel METIS), with the flags ngslce uses (``ngslce.newton.PARDISO_FLAGS``). Per ordering it prints the
+parallel METIS), with the flags ngslce uses (``ngslce.factorizations.PARDISO_FLAGS``). Per ordering it prints the
 first factorisation (symbolic analysis included), the refactorisation in the same analysis (what a
 refresh of the Jacobian costs; median of 5), the back-substitution (median of 20), the nonzeros of the
 factors and the perturbed pivots; umfpack's first factorisation and back-substitution for reference.
@@ -30,7 +30,7 @@ from pathlib import Path
 
 import ngsolve as ng
 
-from ngslce.newton import PARDISO_FLAGS
+from ngslce.factorizations import PARDISO_FLAGS
 from ngslce.scene import load_scene
 from ngslce.simulation import Model
 from ngslce.threads import hold_library_threads
