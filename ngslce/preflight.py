@@ -27,6 +27,12 @@ model, compiled forms, solver workspace) dominates. The constants bound every me
 fill of a nested-dissection factorisation of a 2D mesh grows like log(dofs), so far beyond the measured
 range the estimate may be low by some tens of percent: it is meant to refuse what cannot fit, not to
 budget tightly. Static runs have no velocity companions (fewer dofs) and are estimated the same way.
+
+A transient run keeps up to ``solver.factorizations`` factorisations (one per step size,
+:mod:`ngslce.factorizations`), each with its matrix: the per-dof part is counted once per kept one.
+Measured with 12 kept on the self-oscillating demo (studies/benchmarks/oscillation_cost.py, peak resident
+set of the process, 2 s): 0.92 GB at 7,208 dofs and 1.34 GB at 10,590, against estimates of 1.07 and
+1.46 GB; with one kept the same run peaked at 0.31 GB.
 """
 
 from __future__ import annotations
@@ -46,9 +52,10 @@ class InsufficientMemory(RuntimeError):
     """The memory estimate of a scene exceeds what the machine has available."""
 
 
-def estimate_bytes(dofs: int) -> float:
-    """Estimated peak memory (bytes) of a run with ``dofs`` unknowns (see the module docstring)."""
-    return BASE_BYTES + BYTES_PER_DOF * dofs
+def estimate_bytes(dofs: int, factorizations: int = 1) -> float:
+    """Estimated peak memory (bytes) of a run with ``dofs`` unknowns keeping ``factorizations``
+    factorisations (see the module docstring)."""
+    return BASE_BYTES + BYTES_PER_DOF * dofs * factorizations
 
 
 def available_memory() -> int | None:
@@ -105,6 +112,8 @@ class Requirements:
         Estimated peak memory of the run (bytes), :func:`estimate_bytes`.
     available : int or None
         Memory available on the machine (bytes) plus what this process already holds, None if unknown.
+    factorizations : int
+        Factorisations the run keeps at most (``solver.factorizations`` for a transient run, else 1).
     """
 
     dofs: dict
@@ -112,6 +121,7 @@ class Requirements:
     elements: dict
     estimate: float
     available: int | None
+    factorizations: int = 1
 
     @property
     def fits(self) -> bool:
@@ -121,8 +131,9 @@ class Requirements:
     def memory_line(self) -> str:
         """One line: the estimate, how it was made, and what is available."""
         avail = "unknown" if self.available is None else _size(self.available)
+        kept = f" x {self.factorizations} factorisations kept" if self.factorizations > 1 else ""
         return (f"memory: ~{_size(self.estimate)} estimated ({self.total_dofs} dofs x "
-                f"{BYTES_PER_DOF / 1e3:g} kB + {_size(BASE_BYTES)}); available {avail}")
+                f"{BYTES_PER_DOF / 1e3:g} kB{kept} + {_size(BASE_BYTES)}); available {avail}")
 
     def as_text(self) -> str:
         """The report of ``ngslce run --check``."""
@@ -143,11 +154,14 @@ def requirements(model) -> Requirements:
     available = available_memory()
     if available is not None:
         available += _resident_bytes()
-    return Requirements(dofs, space.ndof, elements, estimate_bytes(space.ndof), available)
+    kept = model.scene.solver.factorizations if model.scene.analysis.kind == "transient" else 1
+    return Requirements(dofs, space.ndof, elements, estimate_bytes(space.ndof, kept), available, kept)
 
 
 def refuse_if_too_large(req: Requirements) -> None:
     """Raise :class:`InsufficientMemory` (with the estimate) if the run would not fit in memory."""
     if not req.fits:
-        raise InsufficientMemory(f"{req.memory_line()}: the run would not fit; use a coarser mesh, or "
-                                 "--force to try anyway")
+        fewer = (f", fewer kept factorisations (solver.factorizations = {req.factorizations}, at least 1)"
+                 if req.factorizations > 1 else "")
+        raise InsufficientMemory(f"{req.memory_line()}: the run would not fit; use a coarser mesh{fewer}, "
+                                 "or --force to try anyway")

@@ -166,3 +166,15 @@ def test_a_reader_that_leaves_early_is_no_error():
     proc.stdout.close()  # gone before the command has imported anything, let alone written
     err = proc.stderr.read().decode()
     assert proc.wait(timeout=120) == 0 and "Traceback" not in err and "BrokenPipe" not in err
+
+
+def test_kept_factorisations_count_in_the_estimate_and_the_refusal_names_them():
+    from ngslce import preflight
+
+    # the per-dof part (a factorisation and its matrix) once per kept factorisation; base once
+    per_dof = preflight.estimate_bytes(1000) - preflight.BASE_BYTES
+    assert preflight.estimate_bytes(1000, 12) - preflight.BASE_BYTES == pytest.approx(12 * per_dof)
+    req = preflight.Requirements({"d": 1000}, 1000, {"beam": 1}, preflight.estimate_bytes(1000, 12), 1, 12)
+    assert "x 12 factorisations kept" in req.memory_line()
+    with pytest.raises(preflight.InsufficientMemory, match=r"solver\.factorizations = 12"):
+        preflight.refuse_if_too_large(req)
