@@ -2,8 +2,10 @@
 
 What it shows: the demo scene of the Fig. 5 family (6 mm beam in water, quick mesh) with the Korpas law
 at 35,000 mW/cm^2, which shadows itself every cycle, integrated for ``--end`` seconds with each solver configuration named
-in ``--configs`` (default: the shipped one, and the one before GMRES reuse and compiled integrands:
-``krylov_iterations = 0``, ``compile = "plain"``), one after the other in this process. For each it prints
+in ``--configs`` (default: the shipped one, and the one before GMRES reuse, compiled integrands and
+kept factorisations: ``krylov_iterations = 0``, ``compile = "plain"``, ``factorizations = 1``,
+``dt_ladder = 0``; ``one-factorisation``: the shipped path with one factorisation and no ladder), one
+after the other in this process. For each it prints
 steps, rejected steps, factorisations, GMRES iterations, wall time, the split of the wall time
 (residuals, assembly, factorisation, back-substitutions, shadow, other), how much of the GMRES and
 factorisation work follows a change of the step size, peak memory, the tip at the end,
