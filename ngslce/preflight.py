@@ -30,9 +30,10 @@ budget tightly. Static runs have no velocity companions (fewer dofs) and are est
 
 A transient run keeps up to ``solver.factorizations`` factorisations (one per step size,
 :mod:`ngslce.factorizations`), each with its matrix: the per-dof part is counted once per kept one.
-Measured with 12 kept on the self-oscillating demo (studies/benchmarks/oscillation_cost.py, peak resident
-set of the process, 2 s): 0.92 GB at 7,208 dofs and 1.34 GB at 10,590, against estimates of 1.07 and
-1.46 GB; with one kept the same run peaked at 0.31 GB.
+Measured on the dry beam of 10,021 dofs (as above, one new step size per step): 291, 381 and 539 MB
+with one, two and four kept, 8-9 kB per dof for each more (tests/test_memory_estimate.py); with 12
+kept on the self-oscillating demo (studies/benchmarks/oscillation_cost.py, 2 s): 0.92 GB at 7,208
+dofs and 1.34 GB at 10,590, against estimates of 1.07 and 1.46 GB.
 """
 
 from __future__ import annotations

@@ -46,13 +46,14 @@ log = logging.getLogger(__name__)
 
 
 #: Newton's residual ratio above which a step on a kept factorisation turns to GMRES steps (with
-#: solver.krylov_iterations > 0), or a fresh factorisation is made again. Measured on the self-
+#: solver.krylov_iterations > 0), or a fresh factorisation is made again. Counted on the self-
 #: oscillating demo (oscillation_cost.py's scene, quick mesh, 2 s, 12 kept factorisations; residual
 #: evaluations + 8.5 x factorisations, a factorisation costing about 8.5 floors): 14,100 at 0.25,
-#: 12,800 at 0.4, 12,100 at 0.6, 11,200 at 0.8, 13,400 at 0.95 (more iterations and refreshes), the
-#: frequency within 0.03 % of each other. The update test's rate estimate accounts for a slower
-#: contraction (its promise per step: tests/test_newton.py).
-CHORD_CONTRACTION_BEFORE_GMRES = 0.8
+#: 12,800 at 0.4, 12,100 at 0.6, 11,200 at 0.8, 13,400 at 0.95, the frequency within 0.03 %. But at 0.8
+#: the near-vacuum water of tests/test_fsi.py stagnated in pf over 25 chord iterations (the step failed
+#: and was halved, and the fixed-step comparisons there broke); 0.4 keeps it converging. The update
+#: test's rate estimate accounts for a slower contraction (its promise per step: tests/test_newton.py).
+CHORD_CONTRACTION_BEFORE_GMRES = 0.4
 #: without GMRES the chord step alone: refreshed above this ratio (NewtonSolver's default)
 CHORD_CONTRACTION = 0.25
 
@@ -294,7 +295,8 @@ class TransientSolver:
 
     def _reject(self, dt: float, factor: float) -> None:
         self.model.state.vec.data = self.history.state.vec
-        self.dt = self.controller.on_ladder(dt * factor)
+        # adaptive: the retry's size on the controller's ladder; fixed steps stay a plain fraction
+        self.dt = self.controller.on_ladder(dt * factor) if self.adaptive else dt * factor
         self.stats.rejected += 1
 
     def step(self) -> StepRecord:
@@ -318,8 +320,9 @@ class TransientSolver:
             built = self._dt_used_by_jacobian
             kept = False
             if self.keep_factorizations and dt != built:
-                # one factorisation per dt: the one kept for this dt (made at an earlier state, with the
-                # contraction rate measured with it), else a new one at this dt
+                # one factorisation per dt: the one kept for this dt, made at an earlier state, with the
+                # contraction rate measured with it (carried more pessimistically, as from step to
+                # step: ngslce.newton.CARRIED_THETA_POWER), else a new one at this dt
                 kept = self.newton.select(dt)
                 built = self._dt_used_by_jacobian = dt if kept else None
             # A new dt refactorises at once (solver.on_new_dt = "refactorise"), or GMRES bridges its
