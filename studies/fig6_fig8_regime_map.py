@@ -59,11 +59,16 @@
 # line: complex at 14,000 and 20,000 mW/cm^2, oscillating at 16,000, undecided at the other three.
 # **10 mm again (2026-12-24, the current code, to 8 s):** complex at 12,000 (1.37 / 6.4 Hz), static at
 # 14,000, undecided at 16,000, oscillating 3.49, 3.73, 4.00 Hz (mode 1, 3.1-3.5 mm) at 18,000-20,000.
+# **6 mm again (2026-12-24):** the edge oscillation at 10,000-14,000 repeats (26.8, 29.8, 30.9 Hz,
+# mode 2) and the onset too; the large mode-1 swings come only in spells: intermittent at 16,000,
+# 19,000 and 20,000, complex at 18,000 (29.1 / 18.7 Hz after four 11.1 Hz swings), where the first run
+# went back to sustained 8.1 Hz swings.
 #
 # **Cost (measured, 2 single-threaded workers, 2 cores).** full: 112 min for the 36 cells (stopped
 # twice and resumed), 2-19 min per completed cell, 2.97 h of step time in all (doc/results_paper.md);
 # the 15 mm row to 8 s: 94 min of step time, ~40 min on the two workers; the 10 mm row to 8 s: 114 min
-# of step time, 66 min on the two workers;
+# of step time, 66 min on the two workers; the 6 mm row's six cells (all decided at 2 s): 88 min of step
+# time, 47 min on the two workers beside other work;
 # ci: 4 cases of 3-6 s (~20 s in all). A remesh costs its meshing and transfer only: the compiled-code
 # cache (ngslce/compiled.py) keeps the forms, so a worker's later cases do not recompile either.
 # Run: `python studies/fig6_fig8_regime_map.py [--ci | --full] [--law KIND] [--law-scale S] [--intensities J ...]
