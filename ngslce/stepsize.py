@@ -37,7 +37,8 @@ BETA_1, BETA_2 = 0.7 / ORDER, 0.4 / ORDER
 GROWTH_MAX, SHRINK_MIN = 2.0, 0.2
 #: after an accepted step, factors in (DEAD_BAND) leave dt as it is (the upper end: time.min_growth)
 DEAD_BAND = (0.8, 1.25)
-#: a size within this relative distance below a rung counts as the rung (round-off of dt * factor)
+#: a size this fraction of a rung (in log2 dt, times n) below one counts as that rung: dt * factor
+#: carries round-off, and a rung must round to itself
 RUNG_SLACK = 1e-9
 
 
