@@ -162,15 +162,12 @@ class NewtonSolver:
         # the unknowns solved for (default: the space's free dofs; a subset, e.g. the mesh rows)
         self.freedofs = product.space.FreeDofs() if freedofs is None else freedofs
         self.projector = ng.Projector(self.freedofs, True)
-        self.inverse = None
-        self.matrix_norm = 0.0
         # a state's size below which round-off is judged at this size (the characteristic field scales)
         self.state_scale = sum(req.scale for req in product.requests.values())
         #: the work of all solves (a caller may pass its own to go on counting, e.g. after a remesh)
         self.total = NewtonStats() if total is None else total
-        # contraction rate of the updates with the current factorisation (1: not measured yet)
-        self._theta = 1.0
-        #: the kept factorisations (one per key, e.g. per step size; see select) and the current one's
+        #: the kept factorisations (one per key, e.g. per step size; see select): the current entry holds
+        #: the factorisation in use, its matrix norm and the contraction rate measured with it
         self.factorizations = FactorizationCache(solver, self.freedofs, factorizations)
         self.krylov = None
         #: set by the caller when the factorisation was made at another step size (the mass terms
@@ -181,25 +178,30 @@ class NewtonSolver:
 
             self.krylov = KrylovStep(form, self.freedofs, max_iterations=krylov_iterations)
 
+    @property
+    def inverse(self):
+        """The factorised Jacobian in use (an NGSolve inverse operator), None until one is made."""
+        entry = self.factorizations.current
+        return entry.factor if entry.ready else None
+
+    @property
+    def matrix_norm(self) -> float:
+        """Frobenius norm of the factorised Jacobian's matrix (the round-off level of a residual)."""
+        return self.factorizations.current.norm
+
     def invalidate(self) -> None:
         """Forget the factorised Jacobian (the next iteration assembles and factorises anew)."""
-        self.inverse = None
-        self._theta = 1.0
         self.factorizations.current.ready = False
+        self.factorizations.current.theta = 1.0
 
     def select(self, key) -> bool:
         """Go on with the factorisation kept under ``key`` (e.g. a step size), with the contraction rate
         measured with it; True if there is one, else the next iteration factorises anew under ``key``."""
-        ready = self.factorizations.select(key)
-        entry = self.factorizations.current
-        self.inverse = entry.factor if ready else None
-        self.matrix_norm = entry.norm if ready else 0.0
-        self._theta = entry.theta if ready else 1.0
-        return ready
+        return self.factorizations.select(key)
 
     def forget_contraction(self) -> None:
         """Keep the Jacobian but not its measured contraction rate (the problem changed, e.g. dt)."""
-        self._theta = 1.0
+        self.factorizations.current.theta = 1.0
 
     def _residual(self, vec, out, stats) -> float:
         t0 = time.perf_counter()
@@ -213,8 +215,7 @@ class NewtonSolver:
         t0 = time.perf_counter()
         self.form.AssembleLinearization(vec)
         t1 = time.perf_counter()
-        entry = self.factorizations.refresh(self.form.mat)
-        self.inverse, self.matrix_norm = entry.factor, entry.norm
+        self.factorizations.refresh(self.form.mat)
         stats.time_assembly += t1 - t0
         stats.time_factorization += time.perf_counter() - t1
         stats.factorizations += 1
@@ -278,7 +279,7 @@ class NewtonSolver:
         norm = self._residual(u, res, stats)
         stats.residuals.append(norm)
         target = self.tolerance * max(norm, reference_norm)
-        rate = _Contraction(self._theta if self.inverse is not None else 1.0)
+        rate = _Contraction(self.factorizations.current.theta if self.inverse is not None else 1.0)
         krylov_active = self.krylov is not None and self.stale_dt
         chord_ratio = None  # the residual ratio of the last full step without GMRES
         while norm > target or not math.isfinite(norm):
@@ -378,8 +379,7 @@ class NewtonSolver:
             # ages: the next call measures it afresh (1: unknown). Carrying the GMRES rate (0.07, near
             # Newton's) or the last chord rate over let a chord step end at 1.18 times its tolerance
             # on the dry beam (tests/test_newton.py).
-            self._theta = 1.0 if stats.krylov_steps else rate.theta
-            self.factorizations.current.theta = self._theta
+            self.factorizations.current.theta = 1.0 if stats.krylov_steps else rate.theta
         log.debug("%s: %d iterations, %d factorisations, residual %.2e (%s test)", label, stats.iterations,
                   stats.factorizations, norm, stats.criterion)
         return stats
