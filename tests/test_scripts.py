@@ -88,3 +88,17 @@ def test_speed_targets_table_says_which_target_is_met():
     assert "not measured" in rows["wall of the 2 s oscillating run, default mesh (s)"]
     assert "abcdef12, load 0.1-1.2" in rows["fsi_step: ngslce step / floor, incl. the first"]
     assert "| 2 x | yes |" in rows["fsi_step: ngslce step / floor, without the first step"]
+
+
+def test_sweep_throughput_sweep_file_is_a_valid_sweep(tmp_path):
+    from ngslce.sweepspec import load_sweep
+
+    spec = importlib.util.spec_from_file_location("sweep_throughput", STUDIES / "benchmarks" / "sweep_throughput.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    path = tmp_path / "sweep.toml"
+    path.write_text(module.sweep_toml(4, 0.4))
+    _, cases = load_sweep(path)  # refuses an unknown field or a value out of range
+    intensities = [case.scene.light.peak_intensity for case in cases]
+    assert intensities == pytest.approx([1.4e5, 1.6e5, 1.8e5, 2.0e5])
+    assert all(case.scene.analysis.end_time == 0.4 and case.scene.mesh.beam_elements_along == 12 for case in cases)
