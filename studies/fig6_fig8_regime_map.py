@@ -321,16 +321,19 @@ def _has_series(path: Path) -> bool:
 
 
 def merged_map_rows(path, rows: list[dict]) -> list[dict]:
-    """``rows`` (short form) and the rows of the CSV at ``path`` of another law, gravity flag or length:
-    the maps with and without gravity, of both laws, and runs of some lengths share
+    """``rows`` (short form) and the rows of the CSV at ``path`` of another cell (law, gravity flag,
+    length, intensity): the maps with and without gravity, of both laws, and runs of some cells share
     doc/data/regime_map.csv."""
-    return merged_rows(path, rows, lambda r: (str(r["law"]), str(r["gravity"]) == "True", float(r["length_m"])))
+    return merged_rows(path, rows, lambda r: (str(r["law"]), str(r["gravity"]) == "True", float(r["length_m"]),
+                                              float(r["intensity_w_m2"])))
 
 
 def _map_key(row) -> tuple:
-    """A full table row's (law, its scale, gravity, length): what a run of some lengths replaces."""
+    """A full table row's cell (law, its scale, gravity, length, intensity): what a run replaces. A run
+    of some lengths or intensities (say a row's grid run again without its onset cells) keeps the
+    table's other cells."""
     return (str(row["law"]), float(row["temperature_scale"]), str(row["gravity"]) == "True",
-            float(row["beam_length_m"]))
+            float(row["beam_length_m"]), float(row["peak_intensity_w_m2"]))
 
 
 def write_csv(rows: list[dict], path) -> Path:
@@ -379,8 +382,9 @@ def main(argv=None) -> int:
     rows = tables(sweeps, args.output_dir)
     folder = DOC_DATA if mode == "full" else Path(args.output_dir)
     table_path = folder / f"fig8_regime_map{'_gravity' if args.gravity else ''}.csv"
-    # a run of some lengths (--lengths) replaces only their rows: the map keeps the other lengths' runs
-    whole = typed_rows(merged_rows(table_path, rows, _map_key), MAP_NUMBER_COLUMNS) if args.lengths else rows
+    # a run of some lengths or intensities replaces only its cells: the map keeps the other cells' runs
+    whole = (typed_rows(merged_rows(table_path, rows, _map_key), MAP_NUMBER_COLUMNS)
+             if args.lengths or args.intensities else rows)
     print(write_csv(whole, table_path))
     shown = merged_map_rows(folder / "regime_map.csv", [{**r, "longest_regime": row.get("longest_regime", "")}
                                                     for r, row in zip(regime_map_rows(whole), whole)])
