@@ -74,6 +74,9 @@ CONFIGS = {
     "gmres-new-dt": {"solver": {"on_new_dt": "gmres", "factorizations": 1}},
     # one factorisation only and dt free of the ladder: the shipped path before 2026-12-24's cache
     "one-factorisation": {"solver": {"factorizations": 1}, "time": {"dt_ladder": 0}},
+    # fewer kept: does the floor (residual, back-substitution) get dearer the more factorisations the
+    # process holds (measured 2026-12-24: 13 % dearer with 12 kept than with one)?
+    "four-factorisations": {"solver": {"factorizations": 4}},
     "min-growth-1.5": {"time": {"min_growth": 1.5}},
 }
 
