@@ -47,28 +47,21 @@
 # | quick | 6, 8, 10, 15 mm | 1.4e5, 1.8e5, 2e5 / 2.5e5, 4e5, 6e5 W/m^2 | 12 along, fluid 4 mm (7.2k dofs at 6 mm) | 2 s |
 # | ci | 6, 8 mm | 7e3, 3.5e4 / 2e4, 1e5 W/m^2 | 8 along, order 2, fluid 6 mm | 0.02 s |
 #
-# **Result (full, 2026-12-23; doc/results_paper.md).** Onset from the grid: 6 mm 8,000-10,000 mW/cm^2,
-# 8 mm 8,000-12,000; above it a converged small second/third-mode oscillation at the shadow's edge (6 mm:
-# 26.7-30.8 Hz, rising with J_o), large first-mode shadowed swings (6 mm at 18,000: 8.1 Hz, 1.61 mm,
-# sustained) whose frequency falls with the length (8 mm ~5.9 Hz, 10 mm ~3.5 Hz), or both in turn; the
-# 15 mm beam, centred, reached the tank's wall (contact is not modelled: "failed"). Many cells end
-# "undecided" on a new last regime after long sustained ones: the Markdown table gives each run's
-# longest regime. Four cells were stopped part-way and one not run (the sweep resumes them).
-# **15 mm off-centre (2026-12-24, `--lengths 0.015 --max-end-time 8`):** large first-mode shadowed
-# swings of 5.2-5.4 mm at every intensity, 0.65-1.32 Hz rising with J_o, mostly with a 2.35-2.42 Hz
-# line: complex at 14,000 and 20,000 mW/cm^2, oscillating at 16,000, undecided at the other three.
-# **10 mm again (2026-12-24, the current code, to 8 s):** complex at 12,000 (1.37 / 6.4 Hz), static at
-# 14,000, undecided at 16,000, oscillating 3.49, 3.73, 4.00 Hz (mode 1, 3.1-3.5 mm) at 18,000-20,000.
-# **6 mm again (2026-12-24):** the edge oscillation at 10,000-14,000 repeats (26.8, 29.8, 30.9 Hz,
-# mode 2) and the onset too; the large mode-1 swings come only in spells: intermittent at 16,000,
-# 19,000 and 20,000, complex at 18,000 (29.1 / 18.7 Hz after four 11.1 Hz swings), where the first run
-# went back to sustained 8.1 Hz swings.
+# **Result (full; every row run again on 2026-12-24, to 8 s at most, with the code of that day's
+# three sessions: doc/results_paper.md says which).** Onset from the grid: 6 and 8 mm 8,000-10,000 mW/cm^2; above it a converged
+# small second/third-mode oscillation at the shadow's edge (6 mm: 26.8-30.9 Hz, rising with J_o; 8 mm:
+# 38.9-43.6 Hz, mode 3), large first-mode shadowed swings whose frequency falls with the length (8 mm
+# 3.0-6.1 Hz, 2.4 mm; 10 mm 3.5-4.0 Hz, 3.1-3.5 mm; 15 mm, off-centre, 0.65-1.32 Hz, 5.2-5.4 mm), or
+# both in turn (complex, intermittent). At 6 mm the large swings come only in spells, and whether a cell
+# ends in them or at the edge tips with the numerical path (6 mm / 18,000 and 8 mm / 14,000 changed
+# between runs). The Markdown table gives each run's longest regime besides its verdict.
 #
 # **Cost (measured, 2 single-threaded workers, 2 cores).** full: 112 min for the 36 cells (stopped
 # twice and resumed), 2-19 min per completed cell, 2.97 h of step time in all (doc/results_paper.md);
 # the 15 mm row to 8 s: 94 min of step time, ~40 min on the two workers; the 10 mm row to 8 s: 114 min
 # of step time, 66 min on the two workers; the 6 mm row's six cells (all decided at 2 s): 88 min of step
-# time, 47 min on the two workers beside other work;
+# time, 47 min on the two workers beside other work; the 8 mm row's nine (to 8 s at most): 104 min of
+# step time, 58 min on the two workers;
 # ci: 4 cases of 3-6 s (~20 s in all). A remesh costs its meshing and transfer only: the compiled-code
 # cache (ngslce/compiled.py) keeps the forms, so a worker's later cases do not recompile either.
 # Run: `python studies/fig6_fig8_regime_map.py [--ci | --full] [--law KIND] [--law-scale S] [--intensities J ...]
