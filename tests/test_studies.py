@@ -40,8 +40,11 @@ PAPER_FINDING = {"fig5_self_oscillation": ("first mode", "9.5 Hz"),
                  "fig7_complex_oscillation": ("complex", "two distinct frequencies")}
 
 
-@pytest.mark.parametrize("name, length, intensity", [("fig5_self_oscillation", 6e-3, 1.8e5),
-                                                     ("fig7_complex_oscillation", 10e-3, 1.9e5)])
+# Fig. 7's CI mode is slow here (41 s): the documentation build, in the default run, executes the same
+# `--ci` mode of both studies (tests/test_docs.py), so the default run still fails if it breaks
+@pytest.mark.parametrize("name, length, intensity", [
+    ("fig5_self_oscillation", 6e-3, 1.8e5),
+    pytest.param("fig7_complex_oscillation", 10e-3, 1.9e5, marks=pytest.mark.slow)])
 def test_paper_figure_studies_ci_mode(tmp_path, name, length, intensity):
     """Fig. 5 and Fig. 7 studies in their smallest mode (quick="ci": coarsest mesh, 0.04 s)."""
     study = load(name)
@@ -140,9 +143,9 @@ def test_convergence_criterion_with_a_run_missing():
     assert conv.converged([default, dict(fine, status="interrupted")], "sustained") is None
 
 
-def test_convergence_chatter_and_accuracy_cost_studies_ci_mode(tmp_path):
-    """The convergence study (three runs of 0.04 s), the chatter probes from one of its end states and
-    the accuracy-cost study in their CI modes: files, records and the criterion's bookkeeping."""
+def test_convergence_and_chatter_studies_ci_mode(tmp_path):
+    """The convergence study (three runs of 0.04 s) and the chatter probes from one of its end states in
+    their CI modes: files, records and the criterion's bookkeeping."""
     conv = load("convergence_self_oscillation")
     conv.run("ci", tmp_path / "conv")
     records = conv.table(tmp_path / "conv", "ci")
@@ -183,6 +186,11 @@ def test_convergence_chatter_and_accuracy_cost_studies_ci_mode(tmp_path):
     chatter.run(tmp_path / "conv" / "near-threshold_quick_tol0.0005.h5", "ci", tmp_path / "probes")
     probe = chatter.table(tmp_path / "probes", "ci")
     assert len(probe) == 1 and probe[0]["dt_s"] == 1e-4 and probe[0]["start_s"] == pytest.approx(0.04)
+
+
+@pytest.mark.slow  # its runs' machinery is the convergence study's, in the default run above
+def test_accuracy_cost_study_ci_mode(tmp_path):
+    """The accuracy-cost study in its CI mode: one row per knob value, the finest its own reference."""
     cost = load("accuracy_cost")
     cost.run("ci", tmp_path / "cost")
     rows = cost.table(tmp_path / "cost", "ci")
@@ -195,9 +203,9 @@ def test_convergence_chatter_and_accuracy_cost_studies_ci_mode(tmp_path):
     assert len(table) == 2 + len(rows) and table[2].startswith(f"| {rows[0]['knob']} |")
 
 
-def test_calibration_study_ci_mode_and_its_fit(tmp_path):
-    """The calibration study's CI mode (two 0.03 s runs on a coarse mesh: no cycles yet, so no fit), and
-    its fit rule on given points: linear between the bracketing first-mode runs, else the closest run."""
+@pytest.mark.slow  # 63 s: two runs; the calibrated law itself is checked in tests/test_materials.py
+def test_calibration_study_ci_mode(tmp_path):
+    """The calibration study's CI mode (two 0.03 s runs on a coarse mesh: no cycles yet, so no fit)."""
     cal = load("calibrate_paper_law")
     out = cal.run("ci", tmp_path)
     assert [x["scale"] for x in out["ladder"]] == [2.8, 3.6]
@@ -206,6 +214,12 @@ def test_calibration_study_ci_mode_and_its_fit(tmp_path):
     assert "| coarse | korpas-fit, scaled | 2.8 |" in cal.markdown_table(out)
     assert out["fits"] == {"coarse": None} and (tmp_path / "coarse" / "scale2.8.h5").exists()
     assert cal.plot(tmp_path, "ci").exists()
+
+
+def test_calibration_fit_rule():
+    """The calibration's fit rule on given points: linear between the bracketing first-mode runs, else
+    the closest run."""
+    cal = load("calibrate_paper_law")
     reached = cal.fit([(2.8, 8.4), (3.0, 8.8), (3.4, 9.6)])
     assert reached["reached"] and reached["bracket"] == [3.0, 3.4]
     assert reached["scale"] == pytest.approx(3.0 + 0.7 / 2.0)  # 8.8 Hz + 2 Hz per unit of s

@@ -18,6 +18,9 @@ def load():
     return module
 
 
+# 71 s (three runs): slow. The two light sheets and their shadows are checked in the default run by
+# tests/test_light_sources.py, the pumping measures by tests/test_pumping.py
+@pytest.mark.slow
 def test_two_lasers_study_ci_mode(tmp_path):
     study = load()
     paths = study.run("ci", tmp_path)

@@ -10,12 +10,12 @@ large swing and its shadow switching are inside, so the step sizes and refactori
 a map cell. Before the two sweeps one case runs in this process for a few steps, so that the compiled
 forms are on disk (ngslce/compiled.py) and neither sweep pays the compiler.
 
-What the wall of a sweep holds besides its cases' steps: starting the workers, importing NGSolve,
-meshing and building each case's forms, writing its results file. Each case's own step time is its
-results file's ``wall_s`` (the summary's column), so the sum of those over the sweep's wall says how
-much of the cores the sweep kept busy.
+Each case's own wall (the summary's ``wall_s``: what ``ngslce.sweep.run_case`` took on its worker --
+reading the scene, meshing, building the forms, the time steps, writing the results file) summed over
+the cases and divided by the workers' wall says how much of the cores the sweep kept busy; the rest is
+starting the workers and handing out the cases.
 
-Prints per worker count the wall, the cases per hour and the sum of the cases' step time, and as the
+Prints per worker count the wall, the cases per hour and the sum of the cases' own wall, and as the
 last line ``sweep throughput 2 workers / 1 worker: <X>x (<A> against <B> cases per hour)``. ``--json``
 writes doc/data/sweep_throughput.json. Time it on a quiet machine: a second heavy process on the 2
 cores takes one of the two workers' cores.
@@ -72,7 +72,7 @@ def warm_compile_cache(folder: Path) -> None:
 
 
 def measure(workers: int, folder: Path, cases: int, end_time: float) -> dict:
-    """Run the sweep on ``workers`` workers into a fresh ``folder``; its wall and the cases' step time."""
+    """Run the sweep on ``workers`` workers into a fresh ``folder``; its wall and the cases' own."""
     from ngslce.sweep import run_sweep
 
     folder.mkdir(parents=True)
@@ -86,9 +86,9 @@ def measure(workers: int, folder: Path, cases: int, end_time: float) -> dict:
     failed = [row["results"] for row in rows if row["status"] != "completed"]
     if failed:
         raise SystemExit(f"sweep_throughput: cases did not complete with {workers} worker(s): {failed}")
-    step_time = sum(float(row["wall_s"]) for row in rows)
+    case_wall = sum(float(row["wall_s"]) for row in rows)
     return {"workers": workers, "cases": len(rows), "wall_s": wall, "cases_per_hour": 3600 * len(rows) / wall,
-            "step_time_s": step_time, "busy": step_time / (workers * wall)}
+            "case_wall_s": case_wall, "busy": case_wall / (workers * wall)}
 
 
 def main(argv=None) -> None:
@@ -106,7 +106,7 @@ def main(argv=None) -> None:
             result = measure(workers, Path(tmp) / f"workers{workers}", args.cases, args.end_time)
             results.append(result)
             print(f"{workers} worker(s): wall {result['wall_s']:.1f} s, {result['cases_per_hour']:.1f} cases per "
-                  f"hour, the cases' step time {result['step_time_s']:.1f} s ({100 * result['busy']:.0f} % of "
+                  f"hour, the cases' own wall {result['case_wall_s']:.1f} s ({100 * result['busy']:.0f} % of "
                   f"the workers' wall)", flush=True)
     one, two = results
     ratio = two["cases_per_hour"] / one["cases_per_hour"]
