@@ -188,7 +188,7 @@ def test_convergence_and_chatter_studies_ci_mode(tmp_path):
     assert len(probe) == 1 and probe[0]["dt_s"] == 1e-4 and probe[0]["start_s"] == pytest.approx(0.04)
 
 
-@pytest.mark.slow  # its runs' machinery is the convergence study's, in the default run above
+@pytest.mark.slow  # 68 s of runs; run_scene and the verdict it reads run in the other studies' CI modes
 def test_accuracy_cost_study_ci_mode(tmp_path):
     """The accuracy-cost study in its CI mode: one row per knob value, the finest its own reference."""
     cost = load("accuracy_cost")
@@ -232,6 +232,7 @@ def test_calibration_fit_rule():
     assert not gap["reached"] and gap["scale"] == 2.4 and gap["slope_hz_per_unit_scale"] is None
 
 
+@pytest.mark.slow  # 26 s of runs; the verdict's regimes it reports are checked in tests/test_verdict*.py
 def test_fig5_fine_long_study_ci_mode(tmp_path):
     """The long Fig. 5 run's study in CI mode (0.03 s, coarse mesh): its run, and its report read from
     the results file alone -- the law from the file's own scene, the verdict's regimes. Full mode is
