@@ -180,13 +180,15 @@ class NewtonSolver:
 
     @property
     def inverse(self):
-        """The factorised Jacobian in use (an NGSolve inverse operator), None until one is made."""
+        """The factorised Jacobian in use (an NGSolve inverse operator); None until the current entry is
+        factorised, and after :meth:`invalidate` or a :meth:`select` that found none."""
         entry = self.factorizations.current
         return entry.factor if entry.ready else None
 
     @property
     def matrix_norm(self) -> float:
-        """Frobenius norm of the factorised Jacobian's matrix (the round-off level of a residual)."""
+        """Frobenius norm of the factorised Jacobian's matrix (the round-off level of a residual); read
+        only once the current entry is factorised (:attr:`inverse` not None)."""
         return self.factorizations.current.norm
 
     def invalidate(self) -> None:

@@ -48,10 +48,10 @@
 # | ci | 6, 8 mm | 7e3, 3.5e4 / 2e4, 1e5 W/m^2 | 8 along, order 2, fluid 6 mm | 0.02 s |
 #
 # **Result (full; every row run again on 2026-12-24, to 8 s at most, with the code of that day's
-# three sessions: doc/results_paper.md says which).** Onset from the grid: 6 and 8 mm 8,000-10,000 mW/cm^2; above it a converged
+# sessions).** Onset from the grid: 6 and 8 mm 8,000-10,000 mW/cm^2; above it a converged
 # small second/third-mode oscillation at the shadow's edge (6 mm: 26.8-30.9 Hz, rising with J_o; 8 mm:
 # 38.9-43.6 Hz, mode 3), large first-mode shadowed swings whose frequency falls with the length (8 mm
-# 3.0-6.1 Hz, 2.4 mm; 10 mm 3.5-4.0 Hz, 3.1-3.5 mm; 15 mm, off-centre, 0.65-1.32 Hz, 5.2-5.4 mm), or
+# 3.0-6.1 Hz, 0.95-2.5 mm; 10 mm 3.5-4.0 Hz, 3.1-3.5 mm; 15 mm, off-centre, 0.65-1.32 Hz, 5.2-5.4 mm), or
 # both in turn (complex, intermittent). At 6 mm the large swings come only in spells, and whether a cell
 # ends in them or at the edge tips with the numerical path (6 mm / 18,000 and 8 mm / 14,000 changed
 # between runs). The Markdown table gives each run's longest regime besides its verdict.
@@ -313,12 +313,16 @@ def _has_series(path: Path) -> bool:
         return "timeseries/time" in f and len(f["timeseries/time"]) > 1
 
 
-def merged_map_rows(path, rows: list[dict]) -> list[dict]:
+def merged_map_rows(path, rows: list[dict], by_cell: bool = True) -> list[dict]:
     """``rows`` (short form) and the rows of the CSV at ``path`` of another cell (law, gravity flag,
-    length, intensity): the maps with and without gravity, of both laws, and runs of some cells share
+    length, intensity; with ``by_cell`` False, of another length: a whole row's grid run replaces its
+    old cells): the maps with and without gravity, of both laws, and runs of some cells share
     doc/data/regime_map.csv."""
-    return merged_rows(path, rows, lambda r: (str(r["law"]), str(r["gravity"]) == "True", float(r["length_m"]),
-                                              float(r["intensity_w_m2"])))
+    def key(r):
+        row = (str(r["law"]), str(r["gravity"]) == "True", float(r["length_m"]))
+        return row + (float(r["intensity_w_m2"]),) if by_cell else row
+
+    return merged_rows(path, rows, key)
 
 
 def _map_key(row) -> tuple:
@@ -376,11 +380,12 @@ def main(argv=None) -> int:
     folder = DOC_DATA if mode == "full" else Path(args.output_dir)
     table_path = folder / f"fig8_regime_map{'_gravity' if args.gravity else ''}.csv"
     # a run of some lengths or intensities replaces only its cells: the map keeps the other cells' runs
-    whole = (typed_rows(merged_rows(table_path, rows, _map_key), MAP_NUMBER_COLUMNS)
-             if args.lengths or args.intensities else rows)
+    partial = bool(args.lengths or args.intensities)
+    whole = typed_rows(merged_rows(table_path, rows, _map_key), MAP_NUMBER_COLUMNS) if partial else rows
     print(write_csv(whole, table_path))
     shown = merged_map_rows(folder / "regime_map.csv", [{**r, "longest_regime": row.get("longest_regime", "")}
-                                                    for r, row in zip(regime_map_rows(whole), whole)])
+                                                    for r, row in zip(regime_map_rows(whole), whole)],
+                            by_cell=partial)
     short = [{k: r[k] for k in REGIME_MAP_COLUMNS} for r in shown]  # the CSV's columns only
     print(write_csv(short, folder / "regime_map.csv"))
     print(write_csv(merged_thresholds(folder / "thresholds.csv", grid_brackets(short)), folder / "thresholds.csv"))

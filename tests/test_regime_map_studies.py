@@ -69,6 +69,17 @@ def test_regime_map_ci_mode(tmp_path):
     assert len(again) == 4 and [r for r in again if float(r["beam_length_m"]) == 8e-3] == eight
     with open(tmp_path / "regime_map.csv", newline="") as f:
         assert len(list(csv.DictReader(f))) == 4
+    # a run of one cell (one length and one intensity) replaces that cell only: the 6 mm row keeps its
+    # other cell (before, a run of a length replaced every row of that length)
+    assert study.main(["--ci", "--lengths", "0.006", "--intensities", "7e3", "--plot-only", "-o", str(tmp_path)]) == 0
+
+    def cells(name, length, intensity):
+        with open(tmp_path / name, newline="") as f:
+            return sorted((float(r[length]), float(r[intensity])) for r in csv.DictReader(f))
+
+    expected = sorted((float(r["beam_length_m"]), float(r["peak_intensity_w_m2"])) for r in rows)
+    assert cells("fig8_regime_map.csv", "beam_length_m", "peak_intensity_w_m2") == expected
+    assert cells("regime_map.csv", "length_m", "intensity_w_m2") == expected
 
 
 def test_regime_map_cells_say_what_the_verdict_says():

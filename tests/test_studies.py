@@ -41,7 +41,8 @@ PAPER_FINDING = {"fig5_self_oscillation": ("first mode", "9.5 Hz"),
 
 
 # Fig. 7's CI mode is slow here (41 s): the documentation build, in the default run, executes the same
-# `--ci` mode of both studies (tests/test_docs.py), so the default run still fails if it breaks
+# `--ci` mode of both studies (tests/test_docs.py), so the default run still fails if it crashes; the
+# checks of its scene and summary below run with -m slow
 @pytest.mark.parametrize("name, length, intensity", [
     ("fig5_self_oscillation", 6e-3, 1.8e5),
     pytest.param("fig7_complex_oscillation", 10e-3, 1.9e5, marks=pytest.mark.slow)])

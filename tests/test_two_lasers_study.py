@@ -19,7 +19,8 @@ def load():
 
 
 # 71 s (three runs): slow. The two light sheets and their shadows are checked in the default run by
-# tests/test_light_sources.py, the pumping measures by tests/test_pumping.py
+# tests/test_light_sources.py, the pumping measures by tests/test_pumping.py; the study's own plot,
+# table and JSON, and a two-sheet Navier-Stokes run, only with -m slow
 @pytest.mark.slow
 def test_two_lasers_study_ci_mode(tmp_path):
     study = load()

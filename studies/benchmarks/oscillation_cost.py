@@ -75,7 +75,8 @@ CONFIGS = {
     # one factorisation only and dt free of the ladder: the shipped path before 2026-12-24's cache
     "one-factorisation": {"solver": {"factorizations": 1}, "time": {"dt_ladder": 0}},
     # fewer kept: does the floor (residual, back-substitution) get dearer the more factorisations the
-    # process holds (measured 2026-12-24: 13 % dearer with 12 kept than with one)?
+    # process holds? (a pair of separate runs showed 13 % with 12 kept against one; in one process,
+    # 2026-12-24: 8.1 ms with 12 kept, 7.8 ms with 4, and 1.20x the wall with 4)
     "four-factorisations": {"solver": {"factorizations": 4}},
     "min-growth-1.5": {"time": {"min_growth": 1.5}},
 }

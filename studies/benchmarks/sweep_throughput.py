@@ -8,12 +8,14 @@ shadow, the paper-calibrated law) on the quick mesh of the map study (12 element
 at ``CASES`` intensities across the map's range, each for ``END_TIME`` s: long enough that the first
 large swing and its shadow switching are inside, so the step sizes and refactorisations are those of
 a map cell. Before the two sweeps one case runs in this process for a few steps, so that the compiled
-forms are on disk (ngslce/compiled.py) and neither sweep pays the compiler.
+forms are on disk (ngslce/compiled.py) and neither sweep compiles them (each process still compiles
+NGSolve's small unit of pointers).
 
 Each case's own wall (the summary's ``wall_s``: what ``ngslce.sweep.run_case`` took on its worker --
 reading the scene, meshing, building the forms, the time steps, writing the results file) summed over
 the cases and divided by the workers' wall says how much of the cores the sweep kept busy; the rest is
-starting the workers and handing out the cases.
+starting the workers, a worker waiting for the other's last case, and what a case does after its
+timing (the summary row's mode fit).
 
 Prints per worker count the wall, the cases per hour and the sum of the cases' own wall, and as the
 last line ``sweep throughput 2 workers / 1 worker: <X>x (<A> against <B> cases per hour)``. ``--json``
@@ -46,7 +48,8 @@ MESH = {"beam_elements_along": 12, "fluid_h_max": 4e-3}
 CASES = 4
 #: s of simulated time: the beam is released, bends into its shadow and swings back by then
 END_TIME = 0.4
-#: W/m^2: the map's range on the paper-calibrated law (12,000-20,000 mW/cm^2)
+#: W/m^2: within the map's range on the paper-calibrated law (14,000-20,000 of its 12,000-20,000
+#: mW/cm^2), where every cell swings through its shadow early
 LOW, HIGH = 1.4e5, 2.0e5
 
 
