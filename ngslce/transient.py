@@ -8,8 +8,8 @@ through the same few sizes every cycle, and a step returning to one reuses its f
 local error is estimated from the difference between the converged state and an explicit second-order
 predictor built from the last two rates (Milne's device; the factor 1/6 is the trapezoidal rule's, an
 indicator rather than an exact constant), per field in the max norm relative to the field's size:
-``|e_f| / (tol * (scale_f + |U_f|))`` with a characteristic magnitude scale_f per field. A step whose error exceeds 1 is rejected and retried smaller; a Newton
-failure halves the step. The next step size comes from :mod:`ngslce.stepsize` (PI control with a dead
+``|e_f| / (tol * (scale_f + |U_f|))`` with a characteristic magnitude scale_f per field. A step
+whose error exceeds 1 is rejected and retried smaller; a Newton failure halves the step. The next step size comes from :mod:`ngslce.stepsize` (PI control with a dead
 band, so that the factorised Jacobian, which depends on dt, survives most steps).
 
 Self-shadowing (``light.shadow_coupling``). The lit fractions are a function of the beam's shape that
