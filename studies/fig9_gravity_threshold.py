@@ -78,7 +78,7 @@
 # ~5-10 h. Long beams at high intensity may reach the tank's wall: a failed run, which the search takes
 # as undecided (the row ends there with its bracket) and the table's evaluations list as "failed".
 # Run: `python studies/fig9_gravity_threshold.py [--ci | --full] [--law KIND] [--law-scale S] [--bracket LOW HIGH]
-# [--lengths M ...] [--rel-tol R] [--max-end-time S] [--workers N] [-o DIR]`.
+# [--lengths M ...] [--gravity {both,off,on}] [--rel-tol R] [--max-end-time S] [--workers N] [-o DIR]`.
 
 # %%
 from __future__ import annotations
@@ -123,6 +123,8 @@ MODES = {
            "mesh": {"beam_elements_along": 8, "fluid_h_max": 6e-3, "fluid_h_beam": 0.5e-3, "solid_order": 2},
            "extra": {"solver.compile": "plain", "time.tolerance": 1e-2}},
 }
+#: --gravity: the rows of a search (one alone: a bracket of its own, in an output folder of its own)
+GRAVITY_ROWS = {"both": (False, True), "off": (False,), "on": (True,)}
 LAW_NAMES = {"korpas-fit": "Korpas fit", "paper-calibrated": "paper-calibrated", "table": "table law",
              "linear": "linear law"}
 MARKERS = {"static": ("o", "none"), "oscillating": ("o", None), "complex": ("D", None), "intermittent": ("s", None),
@@ -131,7 +133,8 @@ MARKERS = {"static": ("o", "none"), "oscillating": ("o", None), "complex": ("D",
 
 # %%
 def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=None, lengths=None,
-                   law: str = LAW, max_end_time: float | None = None, rel_tol: float | None = None) -> dict:
+                   law: str = LAW, max_end_time: float | None = None, rel_tol: float | None = None,
+                   gravity: tuple = (False, True)) -> dict:
     """The threshold search of a mode as a sweep dict (base, [grid], [set], [threshold]).
 
     Parameters
@@ -151,6 +154,9 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=No
     rel_tol : float, optional
         The bracket's final width relative to its upper end (default the mode's); a search run again
         with a smaller one goes on from the bracket its finished runs give.
+    gravity : tuple of bool
+        The rows' ``gravity.enabled`` (both by default); one of them alone lets each have its own
+        bracket (two searches, each in its own output folder).
     """
     m = MODES[mode]
     fixed = {f"mesh.{k}": v for k, v in m["mesh"].items()}
@@ -177,7 +183,7 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=No
                               "description": f"paper Fig. 9 ({mode}): threshold intensity per length, gravity "
                                              f"off/on, law {law}, s = {law_scale:g}",
                               "grid": {"geometry.beam_length": [float(v) for v in (lengths or m["lengths"])],
-                                       "gravity.enabled": [False, True]},
+                                       "gravity.enabled": [bool(g) for g in gravity]},
                               "set": fixed,
                               "threshold": {"field": "light.peak_intensity", "low": float(low), "high": float(high),
                                             "rel_tol": m["rel_tol"] if rel_tol is None else float(rel_tol)}},
@@ -354,6 +360,8 @@ def main(argv=None) -> int:
                         "the mode's; threshold.rel_tol checks it)")
     parser.add_argument("--max-end-time", type=float, help=f"full mode: the longest run in s (default "
                         f"{FULL_MAX_END_TIME:g}; >= {FULL_END_TIME:g})")
+    parser.add_argument("--gravity", choices=sorted(GRAVITY_ROWS), default="both",
+                        help="the rows searched: without gravity (off), with it (on), or both")
     parser.add_argument("--workers", type=int, help="worker processes")
     parser.add_argument("--scheduler", help="address of a running dask scheduler")
     parser.add_argument("--plot-only", action="store_true", help="no runs: table and plot of the last search")
@@ -363,7 +371,7 @@ def main(argv=None) -> int:
     from ngslce.sweepspec import SweepError
 
     options = {"law_scale": args.law_scale, "bracket": args.bracket, "lengths": args.lengths, "law": args.law,
-               "max_end_time": args.max_end_time, "rel_tol": args.rel_tol}
+               "max_end_time": args.max_end_time, "rel_tol": args.rel_tol, "gravity": GRAVITY_ROWS[args.gravity]}
     try:
         if not args.law_scale > 0:
             raise SweepError(f"--law-scale: must be > 0, got {args.law_scale!r}")
