@@ -259,3 +259,14 @@ def test_the_map_runs_longer_when_asked(tmp_path, capsys):
     for argv in (["--ci", "--max-end-time", "8"], ["--full", "--max-end-time", "1"]):
         assert regime.main([*argv, "-o", str(tmp_path)]) == 2
         assert "--max-end-time" in capsys.readouterr().err
+
+
+def test_a_search_of_one_gravity_row(tmp_path):
+    """--gravity on|off: one row per length, so that the two rows can have brackets of their own (the
+    15 mm beam's onset with gravity lies below every bracket end it has without)."""
+    from ngslce.sweepspec import load_sweep
+
+    study = load("fig9_gravity_threshold")
+    for word, flags in (("on", [True]), ("off", [False]), ("both", [False, True])):
+        path = study.write_sweep("full", tmp_path / word, lengths=[6e-3], gravity=study.GRAVITY_ROWS[word])
+        assert [c.values["gravity.enabled"] for c in load_sweep(path)[1]] == flags
