@@ -189,7 +189,8 @@ def sweep_settings(mode: str = "quick", law_scale: float = LAW_SCALE, bracket=No
     # a beam too long for the middle of the tank stands off-centre, as in the map (ngslce.regime_map.clamp_x)
     return clamped_by_length({"base": str(SCENE), "name": f"fig9_{mode}",
                               "description": f"paper Fig. 9 ({mode}): threshold intensity per length, gravity "
-                                             f"off/on, law {law}, s = {law_scale:g}",
+                                             f"{'/'.join('on' if g else 'off' for g in gravity)}, law {law}, "
+                                             f"s = {law_scale:g}",
                               "grid": {"geometry.beam_length": [float(v) for v in (lengths or m["lengths"])],
                                        "gravity.enabled": [bool(g) for g in gravity]},
                               "set": fixed,

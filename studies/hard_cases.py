@@ -169,8 +169,9 @@ CASES = [
          "resonance: the large rotation at high frequency (full only: the CI variant above covers a "
          "stroke's start)", _merge(NS_STROKE, {"actuation": {"curvature": 500.0}}),
          full={"analysis": {"end_time": 0.03}}, ci_runs=False),
-    Case("gravity, L = 15 mm", "self-weight near the buckling length (Greenhill with the plane-strain E' = 4E/3: "
-         "15.9 mm for Table 1 in water, 84 % of the buckling load at 15 mm) and the light; static in CI", {"geometry": {"beam_length": 15e-3}, "gravity": {}},
+    Case("gravity, L = 15 mm", "self-weight near the buckling length (Greenhill with the plane-strain "
+         "E' = 4E/3: 15.9 mm for Table 1 in water, 84 % of the buckling load at 15 mm) and the light; "
+         "static in CI", {"geometry": {"beam_length": 15e-3}, "gravity": {}},
          ci={"analysis": {"kind": "static"}, "mesh": {"beam_elements_along": 6, "fluid_h_max": 8e-3}},
          full={"analysis": {"end_time": 0.5}}, expect="stops cleanly"),
     Case("light +60 deg", "light rising at 60 deg: oblique entry, the lit band stretched 2x along the beam",
