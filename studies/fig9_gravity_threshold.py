@@ -58,11 +58,11 @@
 # undecided at both rows: the swings hold only 5 cycles in 4 s. **15 mm (2026-12-24, evening; off-centre as in
 # the map; one search per row, each with its own bracket: `--lengths 0.015 --gravity off --bracket 6e4
 # 1.4e5` and `--gravity on --bracket 4e4 8e4`, `--max-end-time 30`, `--rel-tol` 0.25, then narrowed to
-# 0.05 going on from those runs):** 110,000-115,000 W/m^2 without gravity, 67,500-70,000 with it:
-# gravity lowers the onset by 36-41 %, against 1-3 % at 6 and 8 mm and 9-12 % at 10 mm. (With gravity this
+# 0.02 going on from those runs):** 111,250-112,500 W/m^2 without gravity, 67,500-68,750 with it:
+# gravity lowers the onset by 38-40 %, against 1-3 % at 6 and 8 mm and 9-12 % at 10 mm. (With gravity this
 # beam carries 84 % of its self-weight buckling load; doc/results_paper.md.) Just above the onset the
-# beam swings through its shadow at 0.49 Hz (with gravity, 3.2 mm) or 0.49 / 1.8 Hz (without, complex,
-# 5.2 mm); just below it, 3-4 shadowed swings end in rest after 9-11 s. The low ends rest only after
+# beam swings through its shadow at 0.41 Hz (with gravity, 3.1 mm) or 0.42 / 1.8 Hz (without, complex,
+# 5.1 mm); just below it, 3-4 shadowed swings end in rest after 9-11 s. The low ends rest only after
 # 18-26 s: the beam rings down about its bent shape with 4-5 s periods, each swing under half the last,
 # which the verdict reads as one approach and calls static once the record's second half is still. A
 # first search from 80,000 W/m^2, to 8 s, had stopped undecided at both rows. A length that
@@ -76,7 +76,7 @@
 # **Cost (measured, loaded 2-core machine, one thread per run).** Full searches: 6 mm, 10 runs (the
 # ends, 3 midpoints per row) in 11.6 min on 2 workers beside a third heavy run; 8 mm, 12 runs in 22 min;
 # 10 mm, 12 runs in about 50 min (two searches: to 4 s, then on to 8 s), beside a single-threaded fine run;
-# 15 mm, 12 runs to at most 30 s in 71 min (one search process per row, one worker each; 84 min of step time).
+# 15 mm, 15 runs to at most 30 s in 97 min (one search process per row, one worker each; 111 min of step time).
 # ci: 8 runs of 2-6 s, ~40 s with the
 # cluster's start. Full (estimate): the 2 ends and ~5 midpoints per row, 8 rows: ~56 runs; static runs
 # reach dt_max and are cheap (minutes), cycling 6 mm runs take 5-25 min per 2 s on the default mesh, and a

@@ -263,7 +263,7 @@ def test_the_map_runs_longer_when_asked(tmp_path, capsys):
 
 def test_a_search_of_one_gravity_row(tmp_path):
     """--gravity on|off: one row per length, so that the two rows can have brackets of their own (the
-    15 mm beam's onset is 6,750-7,000 mW/cm^2 with gravity, 11,000-11,500 without)."""
+    15 mm beam's onset is 6,750-6,875 mW/cm^2 with gravity, 11,125-11,250 without)."""
     from ngslce.sweepspec import load_sweep
 
     study = load("fig9_gravity_threshold")
